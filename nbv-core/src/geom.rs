@@ -1,0 +1,235 @@
+//! Small geometric value types: boxes, rays, spheres, feet poses, the POI.
+
+use crate::error::CoreError;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Axis-aligned box in world coordinates, metres. `min <= max` componentwise.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Aabb {
+    /// Lower corner, metres.
+    pub min: Point3<f64>,
+    /// Upper corner, metres.
+    pub max: Point3<f64>,
+}
+
+impl Aabb {
+    /// A box from two corners; errors when a coordinate is not finite or `min > max`.
+    pub fn new(min: Point3<f64>, max: Point3<f64>) -> Result<Self, CoreError> {
+        for i in 0..3 {
+            if !min[i].is_finite() {
+                return Err(CoreError::NotFinite { what: "aabb min", value: min[i] });
+            }
+            if !max[i].is_finite() {
+                return Err(CoreError::NotFinite { what: "aabb max", value: max[i] });
+            }
+            if min[i] > max[i] {
+                return Err(CoreError::OutOfRange {
+                    what: "aabb extent",
+                    value: max[i] - min[i],
+                    expected: "min <= max on every axis",
+                });
+            }
+        }
+        Ok(Self { min, max })
+    }
+
+    /// Whether `p` lies inside or on the box.
+    pub fn contains(&self, p: &Point3<f64>) -> bool {
+        (0..3).all(|i| p[i] >= self.min[i] && p[i] <= self.max[i])
+    }
+
+    /// Edge lengths, metres.
+    pub fn extent(&self) -> Vector3<f64> {
+        self.max - self.min
+    }
+
+    /// Entry and exit ray parameters `(t0, t1)` of `ray` through the box, or
+    /// `None` when it misses. `t0` may be negative when the origin is inside.
+    pub fn ray_interval(&self, ray: &Ray) -> Option<(f64, f64)> {
+        let mut t0 = f64::NEG_INFINITY;
+        let mut t1 = f64::INFINITY;
+        for i in 0..3 {
+            let o = ray.origin[i];
+            let d = ray.dir[i];
+            if d.abs() < 1e-300 {
+                if o < self.min[i] || o > self.max[i] {
+                    return None;
+                }
+            } else {
+                let inv = 1.0 / d;
+                let mut a = (self.min[i] - o) * inv;
+                let mut b = (self.max[i] - o) * inv;
+                if a > b {
+                    std::mem::swap(&mut a, &mut b);
+                }
+                t0 = t0.max(a);
+                t1 = t1.min(b);
+                if t0 > t1 {
+                    return None;
+                }
+            }
+        }
+        Some((t0, t1))
+    }
+}
+
+/// A ray with a unit direction, world coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Ray {
+    /// Origin, metres.
+    pub origin: Point3<f64>,
+    /// Unit direction.
+    pub dir: Vector3<f64>,
+}
+
+impl Ray {
+    /// A ray from an origin and any non-zero finite direction (normalised here).
+    pub fn new(origin: Point3<f64>, dir: Vector3<f64>) -> Result<Self, CoreError> {
+        for i in 0..3 {
+            if !origin[i].is_finite() {
+                return Err(CoreError::NotFinite { what: "ray origin", value: origin[i] });
+            }
+            if !dir[i].is_finite() {
+                return Err(CoreError::NotFinite { what: "ray direction", value: dir[i] });
+            }
+        }
+        let n = dir.norm();
+        if n < 1e-12 {
+            return Err(CoreError::OutOfRange {
+                what: "ray direction norm",
+                value: n,
+                expected: "> 0",
+            });
+        }
+        Ok(Self { origin, dir: dir / n })
+    }
+
+    /// The point at parameter `t` (metres along the ray).
+    pub fn at(&self, t: f64) -> Point3<f64> {
+        self.origin + self.dir * t
+    }
+}
+
+/// A sphere, metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sphere {
+    /// Centre, world coordinates, metres.
+    pub center: Point3<f64>,
+    /// Radius, metres.
+    pub radius: f64,
+}
+
+impl Sphere {
+    /// Whether `p` is strictly inside the sphere (`|p - c| < r`, eq. 10).
+    pub fn contains(&self, p: &Point3<f64>) -> bool {
+        (p - self.center).norm_squared() < self.radius * self.radius
+    }
+}
+
+/// The primary point of interest and the radius of the region to reconstruct
+/// (`r_poi`; the paper uses 0.5 m in Scenario 1 and 0.4 m in Scenario 2).
+pub type Poi = Sphere;
+
+/// Pose of the feet frame F on the ground: the midpoint between the soles,
+/// `(x, y)` in metres and heading `theta` in radians about world z.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct FeetPose {
+    /// x, metres.
+    pub x: f64,
+    /// y, metres.
+    pub y: f64,
+    /// Heading about world z, radians.
+    pub theta: f64,
+}
+
+impl FeetPose {
+    /// A feet pose.
+    pub const fn new(x: f64, y: f64, theta: f64) -> Self {
+        Self { x, y, theta }
+    }
+
+    /// Whether all three components are finite.
+    pub fn is_finite(&self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.theta.is_finite()
+    }
+
+    /// Errors when a component is not finite.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        for (what, v) in [("feet pose x", self.x), ("feet pose y", self.y), ("feet pose theta", self.theta)] {
+            if !v.is_finite() {
+                return Err(CoreError::NotFinite { what, value: v });
+            }
+        }
+        Ok(())
+    }
+
+    /// The feet frame F in the world, `W_T_F` (z = 0).
+    pub fn to_isometry(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::new(self.x, self.y, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.theta),
+        )
+    }
+
+    /// Heading difference `other.theta - self.theta` wrapped to `(-pi, pi]`.
+    pub fn heading_to(&self, other: &FeetPose) -> f64 {
+        wrap_angle(other.theta - self.theta)
+    }
+
+    /// Planar distance to another pose, metres.
+    pub fn distance(&self, other: &FeetPose) -> f64 {
+        (self.x - other.x).hypot(self.y - other.y)
+    }
+}
+
+/// Wraps an angle to `(-pi, pi]`.
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut r = a % two_pi;
+    if r <= -std::f64::consts::PI {
+        r += two_pi;
+    } else if r > std::f64::consts::PI {
+        r -= two_pi;
+    }
+    r
+}
+
+/// Whether every component of an isometry is finite.
+pub fn isometry_is_finite(iso: &Isometry3<f64>) -> bool {
+    iso.translation.vector.iter().all(|v| v.is_finite())
+        && iso.rotation.coords.iter().all(|v| v.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ray_box_interval_matches_hand_computation() {
+        let b = Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 2.0, 3.0)).unwrap();
+        let r = Ray::new(Point3::new(-1.0, 1.0, 1.0), Vector3::new(1.0, 0.0, 0.0)).unwrap();
+        let (t0, t1) = b.ray_interval(&r).unwrap();
+        assert!((t0 - 1.0).abs() < 1e-12 && (t1 - 2.0).abs() < 1e-12);
+        let miss = Ray::new(Point3::new(-1.0, 5.0, 1.0), Vector3::new(1.0, 0.0, 0.0)).unwrap();
+        assert!(b.ray_interval(&miss).is_none());
+    }
+
+    #[test]
+    fn bad_inputs_are_errors() {
+        assert!(Ray::new(Point3::origin(), Vector3::zeros()).is_err());
+        assert!(Ray::new(Point3::new(f64::NAN, 0.0, 0.0), Vector3::x()).is_err());
+        assert!(Aabb::new(Point3::new(1.0, 0.0, 0.0), Point3::origin()).is_err());
+        assert!(FeetPose::new(0.0, f64::NAN, 0.0).validate().is_err());
+    }
+
+    #[test]
+    fn wrap_angle_stays_in_range() {
+        for k in -20..20 {
+            let a = k as f64 * 0.7;
+            let w = wrap_angle(a);
+            assert!(w > -std::f64::consts::PI - 1e-12 && w <= std::f64::consts::PI + 1e-12);
+            assert!(((a - w) / std::f64::consts::TAU).round() * std::f64::consts::TAU - (a - w) < 1e-9);
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! Planner configuration (Table I defaults).
+
+use crate::error::PlannerError;
+use crate::grid::GroundMapParams;
+use serde::{Deserialize, Serialize};
+
+/// The paper's gain threshold `g_th` (Table I), in full-resolution (640 x 480) pixel units times m^2.
+pub const DEFAULT_GAIN_THRESHOLD: f64 = 5500.0;
+
+/// What to do when every candidate with enough gain is unreachable (the case
+/// Algorithm 1 omits).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UnreachablePolicy {
+    /// End the run (the paper's "the task also terminates"). Default.
+    Terminate,
+    /// In TARGET, switch to EXPLORATION and go on; in EXPLORATION, end the run.
+    SwitchToExploration,
+}
+
+/// Configuration of [`crate::Planner`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannerConfig {
+    /// Gain threshold `g_th` (Table I default 5500). Finite and >= 0.
+    pub gain_threshold: f64,
+    /// Most iterations of the main loop before the run ends with
+    /// [`crate::Termination::MaxIterations`] (default 30).
+    pub max_iterations: usize,
+    /// What to do when every candidate is unreachable (default `Terminate`).
+    pub on_all_unreachable: UnreachablePolicy,
+    /// Consecutive executor failures (walk, primitive, observation) tolerated
+    /// before the run ends with [`crate::Termination::TooManyFailures`]
+    /// (default 3). 0 ends the run on the first failure.
+    pub max_consecutive_failures: usize,
+    /// Most candidates checked for reachability in one iteration before it is
+    /// treated as "all unreachable" (default `usize::MAX`: all of them).
+    pub max_checks_per_iteration: usize,
+    /// Parameters of M2D, MU, M2D^e and M'3D (Table I defaults). The planner
+    /// adds the executor's body regions to `free_regions` each iteration.
+    pub ground: GroundMapParams,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        Self {
+            gain_threshold: DEFAULT_GAIN_THRESHOLD,
+            max_iterations: 30,
+            on_all_unreachable: UnreachablePolicy::Terminate,
+            max_consecutive_failures: 3,
+            max_checks_per_iteration: usize::MAX,
+            ground: GroundMapParams::default(),
+        }
+    }
+}
+
+impl PlannerConfig {
+    /// Checks every value; the error says which and why.
+    pub fn validate(&self) -> Result<(), PlannerError> {
+        if !self.gain_threshold.is_finite() || self.gain_threshold < 0.0 {
+            return Err(PlannerError::InvalidConfig(format!(
+                "gain_threshold must be finite and >= 0, got {}",
+                self.gain_threshold
+            )));
+        }
+        if self.max_iterations == 0 {
+            return Err(PlannerError::InvalidConfig("max_iterations must be at least 1".into()));
+        }
+        if self.max_checks_per_iteration == 0 {
+            return Err(PlannerError::InvalidConfig("max_checks_per_iteration must be at least 1".into()));
+        }
+        self.ground
+            .validate()
+            .map_err(|e| PlannerError::InvalidConfig(format!("ground map parameters: {e}")))
+    }
+}

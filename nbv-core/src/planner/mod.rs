@@ -1,0 +1,390 @@
+//! `Planner<M, G, E, X>`: Algorithm 1 of the paper, line by line.
+//!
+//! ```text
+//!  1: M3D <- InitialScan()
+//!  2: behavior <- TARGET
+//!  3: loop
+//!  4:   M2D <- Generate2DMap(M3D)                      (and MU, M2D^e, M'3D)
+//!  5-9: candidates <- GenPOIViewPoses | GenExplorationViewPoses
+//! 10:   candidates <- FilterPoses(candidates)
+//! 11:   gains <- EvaluatePoses(candidates, M3D, behavior)
+//! 12:   for candidates by decreasing gain:
+//! 13:     if g < g_th:
+//! 14-15:    if EXPLORATION: terminate
+//! 17:       behavior <- EXPLORATION; next iteration
+//! 20:     if CheckMovPrimitiveCollisions and PlanWalkTo:
+//! 21-23:    WalkTo; ExecuteMovPrimitive; Observation
+//! 24:       behavior <- TARGET; next iteration
+//!       (omitted in the paper) every candidate unreachable: terminate, or
+//!       switch to EXPLORATION per [`UnreachablePolicy`]
+//! ```
+//!
+//! Choices where the paper is silent, all documented on [`PlannerConfig`]:
+//! an empty candidate set counts as "no gain above g_th" (TARGET switches to
+//! EXPLORATION, EXPLORATION ends with [`Termination::NoCandidates`]); ties in
+//! gain are broken by the lower candidate index so that runs are
+//! deterministic; a failure of WalkTo / ExecuteMovPrimitive / Observation is
+//! recorded and the loop goes on from the robot's new state, keeping the
+//! behaviour, until `max_consecutive_failures` is exceeded. A depth frame the
+//! map rejects is counted and skipped, the map unchanged.
+
+mod config;
+mod events;
+mod report;
+
+pub use config::{PlannerConfig, UnreachablePolicy, DEFAULT_GAIN_THRESHOLD};
+pub use events::{Event, PlannerObserver};
+pub use report::{
+    CandidateCheck, CheckOutcome, ChosenView, IterationOutcome, IterationRecord, RunReport,
+    StepDurations, Termination,
+};
+
+use crate::camera::DepthFrame;
+use crate::candidate::{Behavior, Candidate};
+use crate::error::{ExecError, PlannerError};
+use crate::geom::Poi;
+use crate::traits::{GainEvaluator, MotionExecutor, PlanOutcome, PlanningContext, ViewGenerator, VolumeMap};
+use std::time::Instant;
+
+/// Drives Algorithm 1 over a map `M`, a view generator `G`, a gain
+/// evaluator `E` and a motion executor `X`.
+pub struct Planner<M, G, E, X> {
+    map: M,
+    generator: G,
+    evaluator: E,
+    executor: X,
+    poi: Poi,
+    config: PlannerConfig,
+    candidates: Vec<Candidate>,
+    gains: Vec<f64>,
+    order: Vec<usize>,
+}
+
+/// Fuses frames into a map, counting the accepted and rejected ones.
+struct FrameSink<'a, M> {
+    map: &'a mut M,
+    fused: usize,
+    rejected: usize,
+}
+
+impl<M: VolumeMap> FrameSink<'_, M> {
+    fn push(&mut self, frame: DepthFrame) {
+        match self.map.integrate(&frame) {
+            Ok(_) => self.fused += 1,
+            Err(_) => self.rejected += 1,
+        }
+    }
+}
+
+fn secs(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64()
+}
+
+impl<M, G, E, X> Planner<M, G, E, X>
+where
+    M: VolumeMap,
+    G: ViewGenerator<M>,
+    E: GainEvaluator<M>,
+    X: MotionExecutor<M>,
+{
+    /// A planner; errors on a bad configuration or POI (NaN, radius <= 0,
+    /// centre outside the map's bounds).
+    pub fn new(map: M, generator: G, evaluator: E, executor: X, poi: Poi, config: PlannerConfig) -> Result<Self, PlannerError> {
+        config.validate()?;
+        if !poi.center.iter().all(|v| v.is_finite()) || !poi.radius.is_finite() || poi.radius <= 0.0 {
+            return Err(PlannerError::InvalidPoi(format!(
+                "centre {:?} radius {} (need finite values and radius > 0)",
+                poi.center, poi.radius
+            )));
+        }
+        if !map.bounds().contains(&poi.center) {
+            return Err(PlannerError::InvalidPoi(format!(
+                "centre ({:.3}, {:.3}, {:.3}) is outside the map bounds {:?} .. {:?}",
+                poi.center.x, poi.center.y, poi.center.z, map.bounds().min, map.bounds().max
+            )));
+        }
+        Ok(Self { map, generator, evaluator, executor, poi, config, candidates: Vec::new(), gains: Vec::new(), order: Vec::new() })
+    }
+
+    /// The map.
+    pub fn map(&self) -> &M {
+        &self.map
+    }
+    /// The executor.
+    pub fn executor(&self) -> &X {
+        &self.executor
+    }
+    /// The executor, mutably (e.g. to read its robot-time accounts).
+    pub fn executor_mut(&mut self) -> &mut X {
+        &mut self.executor
+    }
+    /// The generator.
+    pub fn generator(&self) -> &G {
+        &self.generator
+    }
+    /// The evaluator.
+    pub fn evaluator(&self) -> &E {
+        &self.evaluator
+    }
+    /// The configuration.
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+    /// The POI.
+    pub fn poi(&self) -> &Poi {
+        &self.poi
+    }
+    /// Takes the planner apart: `(map, generator, evaluator, executor)`.
+    pub fn into_parts(self) -> (M, G, E, X) {
+        (self.map, self.generator, self.evaluator, self.executor)
+    }
+
+    /// Runs Algorithm 1 to its end. Errors only for what cannot be recovered
+    /// from (bad candidates or gains, map or executor failures outside
+    /// WalkTo / ExecuteMovPrimitive / Observation); everything else is in the
+    /// report.
+    pub fn run(&mut self, observer: &mut dyn PlannerObserver) -> Result<RunReport, PlannerError> {
+        let run_start = Instant::now();
+        let poi = self.poi;
+        // Line 1: InitialScan.
+        let t = Instant::now();
+        let mut sink = FrameSink { map: &mut self.map, fused: 0, rejected: 0 };
+        let scan_s = self
+            .executor
+            .initial_scan(&mut |f| sink.push(f))
+            .map_err(|source| PlannerError::Executor { step: "initial_scan", source })?;
+        let (initial_frames, initial_rejected) = (sink.fused, sink.rejected);
+        observer.on_event(&Event::InitialScan { frames: initial_frames, robot_s: scan_s, wall_s: secs(t) });
+        let initial_unknown = self.map.unknown_in_sphere(poi.center, poi.radius);
+
+        // Line 2.
+        let mut behavior = Behavior::Target;
+        let mut iterations = Vec::new();
+        let mut failures = Vec::new();
+        let mut contacts = 0usize;
+        let mut consecutive_failures = 0usize;
+        let mut termination = Termination::MaxIterations;
+
+        'outer: for index in 0..self.config.max_iterations {
+            observer.on_event(&Event::IterationStart { index, behavior });
+            let mut d = StepDurations::default();
+            let feet = self.executor.feet_pose().map_err(|source| PlannerError::Executor { step: "feet_pose", source })?;
+            // Line 4: Generate2DMap (plus M'3D for the collision check).
+            let t = Instant::now();
+            let mut params = self.config.ground.clone();
+            params.free_regions.extend(self.executor.body_regions());
+            let ground = self.map.ground_maps(&params)?;
+            let collision = self.map.collision_grid(&params)?;
+            d.generate_2d_map = secs(t);
+            observer.on_event(&Event::Generate2DMap { frontier: ground.frontier.len(), wall_s: d.generate_2d_map });
+
+            let mut rec = IterationRecord {
+                index,
+                behavior,
+                feet_before: feet,
+                generated: 0,
+                filtered: 0,
+                evaluated: 0,
+                collision_checked: 0,
+                walk_planned: 0,
+                best_gain: None,
+                checks: Vec::new(),
+                chosen: None,
+                execution: None,
+                frames: 0,
+                rejected_frames: 0,
+                unknown_poi_voxels: 0,
+                outcome: IterationOutcome::Terminated,
+                durations_s: d,
+            };
+
+            // The plan chosen in this iteration, if any; found while the
+            // planning context borrows the map, executed after.
+            let mut chosen_plan = None;
+            let mut next_behavior = behavior;
+            let mut end: Option<Termination> = None;
+            {
+                let ctx = PlanningContext { map: &self.map, poi: &poi, feet, ground: &ground, collision: &collision, ground_params: &params };
+                // Lines 5-9.
+                let t = Instant::now();
+                self.candidates.clear();
+                self.generator.generate(&ctx, behavior, &mut self.candidates);
+                let gen_s = secs(t);
+                match behavior {
+                    Behavior::Target => rec.durations_s.gen_poi_view_poses = gen_s,
+                    Behavior::Exploration => rec.durations_s.gen_exploration_view_poses = gen_s,
+                }
+                rec.generated = self.candidates.len();
+                observer.on_event(&Event::GenerateViews { behavior, count: rec.generated, wall_s: gen_s });
+                if let Some(index) = self.candidates.iter().position(|c| !c.is_finite()) {
+                    return Err(PlannerError::InvalidCandidate { index });
+                }
+                // Line 10.
+                let t = Instant::now();
+                self.generator.filter(&ctx, &mut self.candidates);
+                rec.durations_s.filter_poses = secs(t);
+                rec.filtered = self.candidates.len();
+                observer.on_event(&Event::FilterPoses { kept: rec.filtered, wall_s: rec.durations_s.filter_poses });
+                if let Some(index) = self.candidates.iter().position(|c| !c.is_finite()) {
+                    return Err(PlannerError::InvalidCandidate { index });
+                }
+                // Line 11.
+                let t = Instant::now();
+                self.gains.clear();
+                self.evaluator.evaluate(&ctx, behavior, &self.candidates, &mut self.gains);
+                rec.durations_s.evaluate_poses = secs(t);
+                if self.gains.len() != self.candidates.len() {
+                    return Err(PlannerError::Evaluator(format!(
+                        "{} gains for {} candidates",
+                        self.gains.len(),
+                        self.candidates.len()
+                    )));
+                }
+                if let Some(i) = self.gains.iter().position(|g| !g.is_finite() || *g < 0.0) {
+                    return Err(PlannerError::Evaluator(format!("gain {} of candidate {i} is not finite and >= 0", self.gains[i])));
+                }
+                rec.evaluated = self.candidates.len();
+                rec.best_gain = self.gains.iter().copied().reduce(f64::max);
+                observer.on_event(&Event::EvaluatePoses { count: rec.evaluated, best_gain: rec.best_gain, wall_s: rec.durations_s.evaluate_poses });
+
+                // Line 12: decreasing gain, ties by index (deterministic).
+                self.order.clear();
+                self.order.extend(0..self.candidates.len());
+                let gains = &self.gains;
+                self.order.sort_by(|&a, &b| gains[b].total_cmp(&gains[a]).then(a.cmp(&b)));
+
+                let mut low_gain = self.order.is_empty();
+                for &i in &self.order {
+                    let g = self.gains[i];
+                    // Line 13.
+                    if g < self.config.gain_threshold {
+                        low_gain = true;
+                        break;
+                    }
+                    if rec.collision_checked >= self.config.max_checks_per_iteration {
+                        break;
+                    }
+                    // Line 20.
+                    let attempt = self
+                        .executor
+                        .plan(&ctx, &self.candidates[i])
+                        .map_err(|source| PlannerError::Executor { step: "plan", source })?;
+                    rec.collision_checked += 1;
+                    rec.durations_s.check_mov_primitive_collisions += attempt.collision_s;
+                    rec.durations_s.plan_walk_to += attempt.walk_plan_s;
+                    let outcome = match &attempt.outcome {
+                        PlanOutcome::Feasible(_) => CheckOutcome::Feasible,
+                        PlanOutcome::PrimitiveCollision => CheckOutcome::PrimitiveCollision,
+                        PlanOutcome::WalkInfeasible { reason } => CheckOutcome::WalkInfeasible { reason: reason.clone() },
+                    };
+                    if !matches!(outcome, CheckOutcome::PrimitiveCollision) {
+                        rec.walk_planned += 1;
+                    }
+                    let check = CandidateCheck { index: i, gain: g, outcome };
+                    observer.on_event(&Event::CheckCandidate { check: &check, collision_s: attempt.collision_s, walk_plan_s: attempt.walk_plan_s });
+                    rec.checks.push(check);
+                    if let PlanOutcome::Feasible(plan) = attempt.outcome {
+                        rec.chosen = Some(ChosenView { index: i, gain: g, candidate: self.candidates[i] });
+                        chosen_plan = Some(plan);
+                        break;
+                    }
+                }
+
+                if chosen_plan.is_none() {
+                    if low_gain {
+                        match behavior {
+                            // Lines 14-15.
+                            Behavior::Exploration => {
+                                end = Some(if self.order.is_empty() { Termination::NoCandidates } else { Termination::LowGainInExploration });
+                            }
+                            // Line 17.
+                            Behavior::Target => {
+                                next_behavior = Behavior::Exploration;
+                                rec.outcome = IterationOutcome::LowGainSwitch;
+                            }
+                        }
+                    } else {
+                        // Every candidate with enough gain was unreachable.
+                        match (self.config.on_all_unreachable, behavior) {
+                            (UnreachablePolicy::SwitchToExploration, Behavior::Target) => {
+                                next_behavior = Behavior::Exploration;
+                                rec.outcome = IterationOutcome::UnreachableSwitch;
+                            }
+                            _ => end = Some(Termination::AllUnreachable { behavior }),
+                        }
+                    }
+                }
+            }
+
+            if let Some(plan) = chosen_plan {
+                // Lines 21-22.
+                let t = Instant::now();
+                let result = self.executor.execute(&plan).and_then(|report| {
+                    rec.durations_s.walk_to = report.walk_s;
+                    rec.durations_s.execute_mov_primitive = report.primitive_s;
+                    rec.execution = Some(report);
+                    observer.on_event(&Event::Executed { report: &report, wall_s: secs(t) });
+                    // Line 23.
+                    let t = Instant::now();
+                    let mut sink = FrameSink { map: &mut self.map, fused: 0, rejected: 0 };
+                    let robot_s = self.executor.observe(&mut |f| sink.push(f))?;
+                    let (fused, rejected) = (sink.fused, sink.rejected);
+                    rec.frames = fused;
+                    rec.rejected_frames = rejected;
+                    rec.durations_s.observation = robot_s;
+                    observer.on_event(&Event::Observation { frames: fused, robot_s, wall_s: secs(t) });
+                    Ok(())
+                });
+                match result {
+                    Ok(()) => {
+                        // Line 24.
+                        next_behavior = Behavior::Target;
+                        consecutive_failures = 0;
+                        rec.outcome = IterationOutcome::Observed;
+                    }
+                    Err(e) => {
+                        let text = e.to_string();
+                        if matches!(e, ExecError::Contact { .. }) {
+                            contacts += 1;
+                        }
+                        observer.on_event(&Event::ExecutionFailed { error: &text });
+                        failures.push(text.clone());
+                        consecutive_failures += 1;
+                        rec.outcome = IterationOutcome::ExecutionFailed { error: text.clone() };
+                        if consecutive_failures > self.config.max_consecutive_failures {
+                            end = Some(Termination::TooManyFailures { last_error: text });
+                        }
+                    }
+                }
+            }
+
+            rec.unknown_poi_voxels = self.map.unknown_in_sphere(poi.center, poi.radius);
+            if end.is_some() && !matches!(rec.outcome, IterationOutcome::ExecutionFailed { .. }) {
+                rec.outcome = IterationOutcome::Terminated;
+            }
+            observer.on_event(&Event::IterationEnd { record: &rec });
+            iterations.push(rec);
+            if let Some(t) = end {
+                termination = t;
+                break 'outer;
+            }
+            if next_behavior != behavior {
+                observer.on_event(&Event::BehaviorChanged { from: behavior, to: next_behavior });
+                behavior = next_behavior;
+            }
+        }
+
+        observer.on_event(&Event::Terminated { termination: &termination });
+        Ok(RunReport {
+            initial_scan_s: scan_s,
+            initial_frames,
+            initial_rejected_frames: initial_rejected,
+            initial_unknown_poi_voxels: initial_unknown,
+            iterations,
+            termination,
+            contacts,
+            failures,
+            wall_s: secs(run_start),
+        })
+    }
+}

@@ -1,0 +1,196 @@
+//! The serde run report: one record per iteration of Algorithm 1.
+//!
+//! JSON schema (field names as serialised):
+//! - `initial_scan_s`, `initial_frames`, `initial_unknown_poi_voxels`
+//! - `iterations`: list of [`IterationRecord`]
+//! - `termination`: [`Termination`], tagged by `reason`
+//! - `contacts`: executor failures that were contacts with the environment
+//! - `failures`: every executor failure, as text
+//! - `wall_s`: wall time of the whole run
+
+use crate::candidate::{Behavior, Candidate};
+use crate::geom::FeetPose;
+use crate::traits::ExecutionReport;
+use serde::{Deserialize, Serialize};
+
+/// Durations per Algorithm 1 function, seconds (the rows of Table II).
+/// Planning functions are wall time; `walk_to`, `execute_mov_primitive` and
+/// `observation` are the robot time the executor reports.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StepDurations {
+    /// Generate2DMap (M2D, MU, M2D^e and M'3D).
+    pub generate_2d_map: f64,
+    /// GenPOIViewPoses (TARGET iterations; 0 otherwise).
+    pub gen_poi_view_poses: f64,
+    /// GenExplorationViewPoses (EXPLORATION iterations; 0 otherwise).
+    pub gen_exploration_view_poses: f64,
+    /// FilterPoses.
+    pub filter_poses: f64,
+    /// EvaluatePoses.
+    pub evaluate_poses: f64,
+    /// CheckMovPrimitiveCollisions, summed over the checked candidates.
+    pub check_mov_primitive_collisions: f64,
+    /// PlanWalkTo, summed over the checked candidates.
+    pub plan_walk_to: f64,
+    /// WalkTo, robot time.
+    pub walk_to: f64,
+    /// ExecuteMovPrimitive, robot time.
+    pub execute_mov_primitive: f64,
+    /// Observation, robot time.
+    pub observation: f64,
+}
+
+/// What the reachability check of one candidate found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "result")]
+pub enum CheckOutcome {
+    /// Feasible: collision-free and a walk plan exists.
+    Feasible,
+    /// The primitive collides with M'3D at `p_i`.
+    PrimitiveCollision,
+    /// No walk plan.
+    WalkInfeasible {
+        /// The footstep planner's reason.
+        reason: String,
+    },
+}
+
+/// One candidate checked for reachability, in the order checked.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CandidateCheck {
+    /// Index in the filtered batch.
+    pub index: usize,
+    /// Its gain.
+    pub gain: f64,
+    /// The outcome.
+    pub outcome: CheckOutcome,
+}
+
+/// How one iteration ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum IterationOutcome {
+    /// A view was reached and observed.
+    Observed,
+    /// The best remaining gain was below `g_th` in TARGET: switched to EXPLORATION.
+    LowGainSwitch,
+    /// Every candidate with enough gain was unreachable in TARGET and the
+    /// policy switched to EXPLORATION.
+    UnreachableSwitch,
+    /// The run ended in this iteration (see [`RunReport::termination`]).
+    Terminated,
+    /// WalkTo, ExecuteMovPrimitive or Observation failed.
+    ExecutionFailed {
+        /// The executor's error.
+        error: String,
+    },
+}
+
+/// The view chosen in an iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ChosenView {
+    /// Index in the filtered batch.
+    pub index: usize,
+    /// Its gain.
+    pub gain: f64,
+    /// The candidate.
+    pub candidate: Candidate,
+}
+
+/// One iteration of the main loop of Algorithm 1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IterationRecord {
+    /// 0-based iteration number.
+    pub index: usize,
+    /// The behaviour the iteration ran in.
+    pub behavior: Behavior,
+    /// Feet pose at the start of the iteration.
+    pub feet_before: FeetPose,
+    /// Candidates generated.
+    pub generated: usize,
+    /// Candidates kept by FilterPoses.
+    pub filtered: usize,
+    /// Candidates evaluated (equal to `filtered`).
+    pub evaluated: usize,
+    /// Candidates that went through CheckMovPrimitiveCollisions.
+    pub collision_checked: usize,
+    /// Candidates that went on to PlanWalkTo.
+    pub walk_planned: usize,
+    /// Highest gain of the batch; `None` when no candidate was evaluated.
+    pub best_gain: Option<f64>,
+    /// The reachability checks in the order made.
+    pub checks: Vec<CandidateCheck>,
+    /// The chosen view, when one was feasible.
+    pub chosen: Option<ChosenView>,
+    /// Robot-time cost of executing it.
+    pub execution: Option<ExecutionReport>,
+    /// Depth frames fused in this iteration.
+    pub frames: usize,
+    /// Depth frames the map rejected (non-finite pose, malformed image).
+    pub rejected_frames: usize,
+    /// Unknown voxels in the POI sphere at the end of the iteration (Fig. 11).
+    pub unknown_poi_voxels: usize,
+    /// How the iteration ended.
+    pub outcome: IterationOutcome,
+    /// Durations per function, seconds.
+    pub durations_s: StepDurations,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "reason")]
+pub enum Termination {
+    /// In EXPLORATION, no candidate had gain >= `g_th` (Algorithm 1 line 15).
+    LowGainInExploration,
+    /// In EXPLORATION there was no candidate at all.
+    NoCandidates,
+    /// Every candidate with enough gain was unreachable.
+    AllUnreachable {
+        /// The behaviour at the time.
+        behavior: Behavior,
+    },
+    /// `max_iterations` reached.
+    MaxIterations,
+    /// `max_consecutive_failures` exceeded.
+    TooManyFailures {
+        /// The last error.
+        last_error: String,
+    },
+}
+
+/// The report of a whole run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunReport {
+    /// InitialScan robot time, seconds.
+    pub initial_scan_s: f64,
+    /// Frames fused by the initial scan.
+    pub initial_frames: usize,
+    /// Frames of the initial scan the map rejected.
+    pub initial_rejected_frames: usize,
+    /// Unknown voxels in the POI sphere after the initial scan.
+    pub initial_unknown_poi_voxels: usize,
+    /// One record per iteration.
+    pub iterations: Vec<IterationRecord>,
+    /// Why the run ended.
+    pub termination: Termination,
+    /// Executor failures that were contacts with the environment.
+    pub contacts: usize,
+    /// Every executor failure, as text, in order.
+    pub failures: Vec<String>,
+    /// Wall time of the run, seconds.
+    pub wall_s: f64,
+}
+
+impl RunReport {
+    /// Unknown POI voxels after the initial scan and after each iteration (Fig. 11's curve).
+    pub fn unknown_curve(&self) -> Vec<usize> {
+        std::iter::once(self.initial_unknown_poi_voxels)
+            .chain(self.iterations.iter().map(|r| r.unknown_poi_voxels))
+            .collect()
+    }
+
+    /// The iterations that reached and observed a view (the NBVs).
+    pub fn nbvs(&self) -> impl Iterator<Item = &IterationRecord> {
+        self.iterations.iter().filter(|r| r.outcome == IterationOutcome::Observed)
+    }
+}

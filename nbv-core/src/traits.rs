@@ -1,0 +1,162 @@
+//! The five pluggable traits and the data that flows between them.
+//!
+//! Each trait has few required methods; everything else is a provided
+//! convenience. Components write into buffers the caller owns (`out: &mut
+//! Vec<_>`), so a planner loop allocates its scratch space once.
+
+use crate::camera::{DepthFrame, Stamp};
+use crate::candidate::{Behavior, Candidate};
+use crate::error::{ExecError, LocalizationError, MapError};
+use crate::geom::{Aabb, FeetPose, Poi, Ray};
+use crate::grid::{FreeRegion, GroundMapParams, GroundMaps, VoxelGrid};
+use crate::voxel::{RayHit, StopRule, VoxelState};
+use nalgebra::{Isometry3, Point3};
+use serde::{Deserialize, Serialize};
+
+/// What one depth integration did.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct IntegrationStats {
+    /// Pixels with a valid return that were fused.
+    pub valid_pixels: usize,
+    /// Voxels whose weight or value changed.
+    pub updated_voxels: usize,
+}
+
+/// M3D: a volume of occupied / empty / unknown voxels that depth frames are
+/// fused into (Section III). Implementations: `nbv_tsdf::TsdfVolume`.
+///
+/// Thread safety: the query methods take `&self` and must be callable from
+/// many threads at once (gain evaluation casts rays in parallel), hence the
+/// `Sync` bound.
+pub trait VolumeMap: Sync {
+    /// Edge of one voxel, metres (`e_3D`, default 0.011).
+    fn voxel_size(&self) -> f64;
+    /// The mapped volume, world, metres.
+    fn bounds(&self) -> Aabb;
+    /// State of the voxel containing `p`; outside the bounds is `Unknown`.
+    fn state(&self, p: Point3<f64>) -> VoxelState;
+    /// Fuses one depth frame. A frame with a non-finite pose or a malformed
+    /// image is an error and leaves the map unchanged.
+    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError>;
+    /// Casts `ray` up to `max_range` metres with the given stop rule.
+    fn cast(&self, ray: &Ray, max_range: f64, stop: &StopRule<'_>) -> RayHit;
+    /// M2D, MU, their frontier and M2D^e (Section III-C, III-E).
+    fn ground_maps(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError>;
+    /// M'3D: the collision grid at `p.cell` over `[z_min, z_max]` (Section III-E).
+    fn collision_grid(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError>;
+    /// Number of unknown voxels whose centre lies inside the sphere (Fig. 11).
+    fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize;
+}
+
+/// Everything a generator, an evaluator and an executor's `plan` may read in
+/// one iteration of Algorithm 1.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanningContext<'a, M: ?Sized> {
+    /// M3D.
+    pub map: &'a M,
+    /// The primary POI and its radius `r_poi`.
+    pub poi: &'a Poi,
+    /// Where the feet are now.
+    pub feet: FeetPose,
+    /// M2D, MU, M2D^e and frontier of this iteration (Generate2DMap).
+    pub ground: &'a GroundMaps,
+    /// M'3D of this iteration.
+    pub collision: &'a VoxelGrid,
+    /// The parameters the maps were built with.
+    pub ground_params: &'a GroundMapParams,
+}
+
+/// Candidate triplets for the current behaviour (GenPOIViewPoses,
+/// GenExplorationViewPoses) and the 2D pre-filter (FilterPoses).
+pub trait ViewGenerator<M: VolumeMap + ?Sized> {
+    /// Appends the candidates for `behavior` to `out` (which the caller clears).
+    fn generate(&self, ctx: &PlanningContext<'_, M>, behavior: Behavior, out: &mut Vec<Candidate>);
+
+    /// FilterPoses: removes the candidates that cannot be reached in 2D
+    /// (Section III-E). The default keeps everything.
+    fn filter(&self, ctx: &PlanningContext<'_, M>, candidates: &mut Vec<Candidate>) {
+        let _ = (ctx, candidates);
+    }
+}
+
+/// EvaluatePoses: one gain per candidate (Section III-D). One call per batch
+/// so that implementations can parallelise; the output must not depend on
+/// the number of threads.
+pub trait GainEvaluator<M: VolumeMap + ?Sized> {
+    /// Clears `gains` and writes one finite, non-negative gain per view, in order.
+    fn evaluate(&self, ctx: &PlanningContext<'_, M>, behavior: Behavior, views: &[Candidate], gains: &mut Vec<f64>);
+}
+
+/// Result of a reachability check.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanOutcome<P> {
+    /// Collision-free primitive and a walk plan to its feet pose.
+    Feasible(P),
+    /// CheckMovPrimitiveCollisions failed: the primitive at `p_i` touches M'3D.
+    PrimitiveCollision,
+    /// PlanWalkTo failed.
+    WalkInfeasible {
+        /// Why (start in collision, no path, budget spent, ...).
+        reason: String,
+    },
+}
+
+/// A reachability check with its timing (Table II rows).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanAttempt<P> {
+    /// What the check found.
+    pub outcome: PlanOutcome<P>,
+    /// Wall time of CheckMovPrimitiveCollisions, seconds.
+    pub collision_s: f64,
+    /// Wall time of PlanWalkTo, seconds (0 when the collision check failed first).
+    pub walk_plan_s: f64,
+}
+
+/// What executing a plan cost in robot time (Table II's WalkTo and
+/// ExecuteMovPrimitive rows).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ExecutionReport {
+    /// Robot time spent walking, seconds.
+    pub walk_s: f64,
+    /// Robot time spent playing the primitive, seconds.
+    pub primitive_s: f64,
+    /// Footsteps taken.
+    pub steps: usize,
+}
+
+/// The robot: reachability (collision check and walk plan) and execution.
+pub trait MotionExecutor<M: VolumeMap + ?Sized> {
+    /// A reachability proof that `execute` can carry out (footsteps + primitive).
+    type Plan;
+
+    /// InitialScan: frames of the first look-around, handed to `sink` with
+    /// their sensor poses. Returns the robot time it took, seconds.
+    fn initial_scan(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError>;
+
+    /// CheckMovPrimitiveCollisions and PlanWalkTo for one candidate.
+    fn plan(&mut self, ctx: &PlanningContext<'_, M>, candidate: &Candidate) -> Result<PlanAttempt<Self::Plan>, ExecError>;
+
+    /// WalkTo and ExecuteMovPrimitive.
+    fn execute(&mut self, plan: &Self::Plan) -> Result<ExecutionReport, ExecError>;
+
+    /// Observation: the up-and-down head sweep with fusion enabled; then the
+    /// robot returns to standing. Returns the robot time it took, seconds.
+    fn observe(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError>;
+
+    /// Where the feet are now.
+    fn feet_pose(&self) -> Result<FeetPose, ExecError>;
+
+    /// Regions that the robot's body occupies now, which count as free in the
+    /// planning maps. The default is none.
+    fn body_regions(&self) -> Vec<FreeRegion> {
+        Vec::new()
+    }
+}
+
+/// Where the sensor and the feet are (motion capture, odometry, ground truth).
+pub trait Localizer {
+    /// Camera-to-world pose of the optical frame at `stamp`.
+    fn sensor_pose(&self, stamp: Stamp) -> Result<Isometry3<f64>, LocalizationError>;
+    /// The current feet pose.
+    fn feet_pose(&self) -> Result<FeetPose, LocalizationError>;
+}

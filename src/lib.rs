@@ -1,0 +1,2 @@
+//! nbv facade
+pub use nbv_core as core;
