@@ -1,2 +1,12 @@
-//! nbv facade
+//! # nbv
+//!
+//! Humanoid Next-Best-View planning under occlusions using whole-body
+//! movement primitives: the facade that re-exports the workspace crates.
+//! See the README for the crate map.
+
 pub use nbv_core as core;
+pub use nbv_kin as kin;
+pub use nbv_nao as nao;
+pub use nbv_sim as sim;
+pub use nbv_tsdf as tsdf;
+pub use nbv_views as views;

@@ -72,17 +72,33 @@ impl CameraIntrinsics {
     /// Checks that dimensions are non-zero and every value finite and positive.
     pub fn validate(&self) -> Result<(), CoreError> {
         if self.width == 0 || self.height == 0 {
-            return Err(CoreError::Empty { what: "camera image", width: self.width, height: self.height });
+            return Err(CoreError::Empty {
+                what: "camera image",
+                width: self.width,
+                height: self.height,
+            });
         }
-        for (what, v) in [("fx", self.fx), ("fy", self.fy), ("max_range", self.max_range)] {
+        for (what, v) in [
+            ("fx", self.fx),
+            ("fy", self.fy),
+            ("max_range", self.max_range),
+        ] {
             if !v.is_finite() {
                 return Err(CoreError::NotFinite { what, value: v });
             }
             if v <= 0.0 {
-                return Err(CoreError::OutOfRange { what, value: v, expected: "> 0" });
+                return Err(CoreError::OutOfRange {
+                    what,
+                    value: v,
+                    expected: "> 0",
+                });
             }
         }
-        for (what, v) in [("cx", self.cx), ("cy", self.cy), ("min_range", self.min_range)] {
+        for (what, v) in [
+            ("cx", self.cx),
+            ("cy", self.cy),
+            ("min_range", self.min_range),
+        ] {
             if !v.is_finite() {
                 return Err(CoreError::NotFinite { what, value: v });
             }
@@ -101,7 +117,11 @@ impl CameraIntrinsics {
     /// pixel `(u, v)` in the camera frame.
     #[inline]
     pub fn pixel_ray(&self, u: usize, v: usize) -> Vector3<f64> {
-        Vector3::new((u as f64 - self.cx) / self.fx, (v as f64 - self.cy) / self.fy, 1.0)
+        Vector3::new(
+            (u as f64 - self.cx) / self.fx,
+            (v as f64 - self.cy) / self.fy,
+            1.0,
+        )
     }
 
     /// Number of pixels.
@@ -125,12 +145,20 @@ pub struct DepthImage {
 impl DepthImage {
     /// An image with every pixel "no return" (0).
     pub fn zeros(width: usize, height: usize) -> Self {
-        Self { width, height, data: vec![0.0; width * height] }
+        Self {
+            width,
+            height,
+            data: vec![0.0; width * height],
+        }
     }
 
     /// An image from a buffer; errors when sizes disagree or a dimension is 0.
     pub fn from_vec(width: usize, height: usize, data: Vec<f32>) -> Result<Self, CoreError> {
-        let img = Self { width, height, data };
+        let img = Self {
+            width,
+            height,
+            data,
+        };
         img.validate()?;
         Ok(img)
     }
@@ -138,7 +166,11 @@ impl DepthImage {
     /// Checks non-zero dimensions and buffer size.
     pub fn validate(&self) -> Result<(), CoreError> {
         if self.width == 0 || self.height == 0 {
-            return Err(CoreError::Empty { what: "depth image", width: self.width, height: self.height });
+            return Err(CoreError::Empty {
+                what: "depth image",
+                width: self.width,
+                height: self.height,
+            });
         }
         if self.data.len() != self.width * self.height {
             return Err(CoreError::SizeMismatch {
@@ -181,7 +213,8 @@ impl DepthFrame {
     pub fn validate(&self) -> Result<(), CoreError> {
         self.image.validate()?;
         self.intrinsics.validate()?;
-        if self.image.width != self.intrinsics.width || self.image.height != self.intrinsics.height {
+        if self.image.width != self.intrinsics.width || self.image.height != self.intrinsics.height
+        {
             return Err(CoreError::SizeMismatch {
                 what: "depth frame image vs intrinsics",
                 len: self.image.width * self.image.height,
@@ -189,7 +222,10 @@ impl DepthFrame {
             });
         }
         if !isometry_is_finite(&self.pose) {
-            return Err(CoreError::NotFinite { what: "depth frame pose", value: f64::NAN });
+            return Err(CoreError::NotFinite {
+                what: "depth frame pose",
+                value: f64::NAN,
+            });
         }
         Ok(())
     }

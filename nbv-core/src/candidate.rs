@@ -57,6 +57,8 @@ pub struct Candidate {
 impl Candidate {
     /// Whether the view pose, the feet pose and the aim point are finite.
     pub fn is_finite(&self) -> bool {
-        isometry_is_finite(&self.view) && self.feet.is_finite() && self.aim.iter().all(|v| v.is_finite())
+        isometry_is_finite(&self.view)
+            && self.feet.is_finite()
+            && self.aim.iter().all(|v| v.is_finite())
     }
 }

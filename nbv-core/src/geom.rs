@@ -18,10 +18,16 @@ impl Aabb {
     pub fn new(min: Point3<f64>, max: Point3<f64>) -> Result<Self, CoreError> {
         for i in 0..3 {
             if !min[i].is_finite() {
-                return Err(CoreError::NotFinite { what: "aabb min", value: min[i] });
+                return Err(CoreError::NotFinite {
+                    what: "aabb min",
+                    value: min[i],
+                });
             }
             if !max[i].is_finite() {
-                return Err(CoreError::NotFinite { what: "aabb max", value: max[i] });
+                return Err(CoreError::NotFinite {
+                    what: "aabb max",
+                    value: max[i],
+                });
             }
             if min[i] > max[i] {
                 return Err(CoreError::OutOfRange {
@@ -88,10 +94,16 @@ impl Ray {
     pub fn new(origin: Point3<f64>, dir: Vector3<f64>) -> Result<Self, CoreError> {
         for i in 0..3 {
             if !origin[i].is_finite() {
-                return Err(CoreError::NotFinite { what: "ray origin", value: origin[i] });
+                return Err(CoreError::NotFinite {
+                    what: "ray origin",
+                    value: origin[i],
+                });
             }
             if !dir[i].is_finite() {
-                return Err(CoreError::NotFinite { what: "ray direction", value: dir[i] });
+                return Err(CoreError::NotFinite {
+                    what: "ray direction",
+                    value: dir[i],
+                });
             }
         }
         let n = dir.norm();
@@ -102,7 +114,10 @@ impl Ray {
                 expected: "> 0",
             });
         }
-        Ok(Self { origin, dir: dir / n })
+        Ok(Self {
+            origin,
+            dir: dir / n,
+        })
     }
 
     /// The point at parameter `t` (metres along the ray).
@@ -156,7 +171,11 @@ impl FeetPose {
 
     /// Errors when a component is not finite.
     pub fn validate(&self) -> Result<(), CoreError> {
-        for (what, v) in [("feet pose x", self.x), ("feet pose y", self.y), ("feet pose theta", self.theta)] {
+        for (what, v) in [
+            ("feet pose x", self.x),
+            ("feet pose y", self.y),
+            ("feet pose theta", self.theta),
+        ] {
             if !v.is_finite() {
                 return Err(CoreError::NotFinite { what, value: v });
             }
@@ -229,7 +248,9 @@ mod tests {
             let a = k as f64 * 0.7;
             let w = wrap_angle(a);
             assert!(w > -std::f64::consts::PI - 1e-12 && w <= std::f64::consts::PI + 1e-12);
-            assert!(((a - w) / std::f64::consts::TAU).round() * std::f64::consts::TAU - (a - w) < 1e-9);
+            assert!(
+                ((a - w) / std::f64::consts::TAU).round() * std::f64::consts::TAU - (a - w) < 1e-9
+            );
         }
     }
 }

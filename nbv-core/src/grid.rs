@@ -25,19 +25,44 @@ pub struct Grid2D<T> {
 
 impl<T: Clone> Grid2D<T> {
     /// A grid filled with `value`. Errors on a non-positive or NaN cell size.
-    pub fn filled(origin: Point2<f64>, cell: f64, width: usize, height: usize, value: T) -> Result<Self, CoreError> {
+    pub fn filled(
+        origin: Point2<f64>,
+        cell: f64,
+        width: usize,
+        height: usize,
+        value: T,
+    ) -> Result<Self, CoreError> {
         if !cell.is_finite() || cell <= 0.0 {
-            return Err(CoreError::OutOfRange { what: "grid cell size", value: cell, expected: "finite and > 0" });
+            return Err(CoreError::OutOfRange {
+                what: "grid cell size",
+                value: cell,
+                expected: "finite and > 0",
+            });
         }
         if !origin.x.is_finite() || !origin.y.is_finite() {
-            return Err(CoreError::NotFinite { what: "grid origin", value: f64::NAN });
+            return Err(CoreError::NotFinite {
+                what: "grid origin",
+                value: f64::NAN,
+            });
         }
-        Ok(Self { origin, cell, width, height, data: vec![value; width * height] })
+        Ok(Self {
+            origin,
+            cell,
+            width,
+            height,
+            data: vec![value; width * height],
+        })
     }
 
     /// A grid with the same geometry filled with `value`.
     pub fn like<U: Clone>(other: &Grid2D<U>, value: T) -> Self {
-        Self { origin: other.origin, cell: other.cell, width: other.width, height: other.height, data: vec![value; other.width * other.height] }
+        Self {
+            origin: other.origin,
+            cell: other.cell,
+            width: other.width,
+            height: other.height,
+            data: vec![value; other.width * other.height],
+        }
     }
 }
 
@@ -56,7 +81,10 @@ impl<T> Grid2D<T> {
     /// World coordinates of the centre of cell `(i, j)`, metres.
     #[inline]
     pub fn cell_center(&self, i: usize, j: usize) -> Point2<f64> {
-        Point2::new(self.origin.x + (i as f64 + 0.5) * self.cell, self.origin.y + (j as f64 + 0.5) * self.cell)
+        Point2::new(
+            self.origin.x + (i as f64 + 0.5) * self.cell,
+            self.origin.y + (j as f64 + 0.5) * self.cell,
+        )
     }
 
     /// Linear index of `(i, j)`.
@@ -171,7 +199,10 @@ impl Connectivity {
 
     /// Component label of the cell containing `(x, y)`; `None` when blocked or outside.
     pub fn label_at(&self, x: f64, y: f64) -> Option<u32> {
-        self.labels.at_world(x, y).copied().filter(|&l| l != CONNECTIVITY_BLOCKED)
+        self.labels
+            .at_world(x, y)
+            .copied()
+            .filter(|&l| l != CONNECTIVITY_BLOCKED)
     }
 
     /// Whether two world points lie in free cells of the same component.
@@ -211,7 +242,12 @@ impl FreeRegion {
     /// Whether the point lies inside the region.
     pub fn contains(&self, p: &Point3<f64>) -> bool {
         match self {
-            FreeRegion::Cylinder { center, radius, z_min, z_max } => {
+            FreeRegion::Cylinder {
+                center,
+                radius,
+                z_min,
+                z_max,
+            } => {
                 p.z >= *z_min && p.z <= *z_max && (p.x - center.x).hypot(p.y - center.y) <= *radius
             }
             FreeRegion::Box(b) => b.contains(p),
@@ -236,7 +272,13 @@ pub struct GroundMapParams {
 
 impl Default for GroundMapParams {
     fn default() -> Self {
-        Self { cell: 0.05, z_min: 0.15, z_max: 0.85, dilation: 2, free_regions: Vec::new() }
+        Self {
+            cell: 0.05,
+            z_min: 0.15,
+            z_max: 0.85,
+            dilation: 2,
+            free_regions: Vec::new(),
+        }
     }
 }
 
@@ -244,10 +286,18 @@ impl GroundMapParams {
     /// Checks positive cell size and `z_min < z_max`, all finite.
     pub fn validate(&self) -> Result<(), CoreError> {
         if !self.cell.is_finite() || self.cell <= 0.0 {
-            return Err(CoreError::OutOfRange { what: "ground map cell", value: self.cell, expected: "finite and > 0" });
+            return Err(CoreError::OutOfRange {
+                what: "ground map cell",
+                value: self.cell,
+                expected: "finite and > 0",
+            });
         }
         if !self.z_min.is_finite() || !self.z_max.is_finite() || self.z_min >= self.z_max {
-            return Err(CoreError::OutOfRange { what: "ground map z_min", value: self.z_min, expected: "finite and < z_max" });
+            return Err(CoreError::OutOfRange {
+                what: "ground map z_min",
+                value: self.z_min,
+                expected: "finite and < z_max",
+            });
         }
         Ok(())
     }
@@ -292,7 +342,12 @@ impl GroundMaps {
                 }
             }
         }
-        Self { m2d, mu, m2d_e, frontier }
+        Self {
+            m2d,
+            mu,
+            m2d_e,
+            frontier,
+        }
     }
 }
 
@@ -315,9 +370,18 @@ impl VoxelGrid {
     /// An all-free grid. Errors on a non-positive cell size.
     pub fn new(origin: Point3<f64>, cell: f64, dims: [usize; 3]) -> Result<Self, CoreError> {
         if !cell.is_finite() || cell <= 0.0 {
-            return Err(CoreError::OutOfRange { what: "voxel grid cell", value: cell, expected: "finite and > 0" });
+            return Err(CoreError::OutOfRange {
+                what: "voxel grid cell",
+                value: cell,
+                expected: "finite and > 0",
+            });
         }
-        Ok(Self { origin, cell, dims, data: vec![false; dims[0] * dims[1] * dims[2]] })
+        Ok(Self {
+            origin,
+            cell,
+            dims,
+            data: vec![false; dims[0] * dims[1] * dims[2]],
+        })
     }
 
     /// Linear index of `(i, j, k)`.
@@ -357,7 +421,8 @@ impl VoxelGrid {
 
     /// Centre of a cell, world, metres.
     pub fn cell_center(&self, i: usize, j: usize, k: usize) -> Point3<f64> {
-        self.origin + nalgebra::Vector3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * self.cell
+        self.origin
+            + nalgebra::Vector3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * self.cell
     }
 
     /// Number of occupied cells.
@@ -395,14 +460,34 @@ mod tests {
         let c = Connectivity::new(&grid(7, 5, &wall));
         assert!(c.connected((0.5, 0.5), (2.5, 4.5)));
         assert!(!c.connected((0.5, 0.5), (4.5, 0.5)));
-        assert!(!c.connected((3.5, 0.5), (3.5, 0.5)), "a blocked cell is connected to nothing");
-        assert!(!c.connected((-1.0, 0.5), (0.5, 0.5)), "outside the grid is not connected");
+        assert!(
+            !c.connected((3.5, 0.5), (3.5, 0.5)),
+            "a blocked cell is connected to nothing"
+        );
+        assert!(
+            !c.connected((-1.0, 0.5), (0.5, 0.5)),
+            "outside the grid is not connected"
+        );
     }
 
     #[test]
     fn frontier_is_unknown_next_to_free() {
         // Unknown column at i = 2 (occupied in M2D, set in MU); free elsewhere.
-        let m2d = grid(5, 3, &[(2, 0), (2, 1), (2, 2), (3, 0), (3, 1), (3, 2), (4, 0), (4, 1), (4, 2)]);
+        let m2d = grid(
+            5,
+            3,
+            &[
+                (2, 0),
+                (2, 1),
+                (2, 2),
+                (3, 0),
+                (3, 1),
+                (3, 2),
+                (4, 0),
+                (4, 1),
+                (4, 2),
+            ],
+        );
         let mut mu = m2d.clone();
         for j in 0..3 {
             *mu.get_mut(4, j).unwrap() = true;

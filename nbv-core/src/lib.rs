@@ -43,8 +43,8 @@ pub use grid::{
     Connectivity, FreeRegion, Grid2D, GroundMapParams, GroundMaps, VoxelGrid, CONNECTIVITY_BLOCKED,
 };
 pub use planner::{
-    CandidateCheck, CheckOutcome, Event, IterationRecord, Planner, PlannerConfig,
-    PlannerObserver, RunReport, StepDurations, Termination, UnreachablePolicy,
+    CandidateCheck, CheckOutcome, Event, IterationRecord, Planner, PlannerConfig, PlannerObserver,
+    RunReport, StepDurations, Termination, UnreachablePolicy,
 };
 pub use traits::{
     ExecutionReport, GainEvaluator, IntegrationStats, Localizer, MotionExecutor, PlanAttempt,

@@ -84,7 +84,13 @@ pub trait ViewGenerator<M: VolumeMap + ?Sized> {
 /// the number of threads.
 pub trait GainEvaluator<M: VolumeMap + ?Sized> {
     /// Clears `gains` and writes one finite, non-negative gain per view, in order.
-    fn evaluate(&self, ctx: &PlanningContext<'_, M>, behavior: Behavior, views: &[Candidate], gains: &mut Vec<f64>);
+    fn evaluate(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        behavior: Behavior,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    );
 }
 
 /// Result of a reachability check.
@@ -134,7 +140,11 @@ pub trait MotionExecutor<M: VolumeMap + ?Sized> {
     fn initial_scan(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError>;
 
     /// CheckMovPrimitiveCollisions and PlanWalkTo for one candidate.
-    fn plan(&mut self, ctx: &PlanningContext<'_, M>, candidate: &Candidate) -> Result<PlanAttempt<Self::Plan>, ExecError>;
+    fn plan(
+        &mut self,
+        ctx: &PlanningContext<'_, M>,
+        candidate: &Candidate,
+    ) -> Result<PlanAttempt<Self::Plan>, ExecError>;
 
     /// WalkTo and ExecuteMovPrimitive.
     fn execute(&mut self, plan: &Self::Plan) -> Result<ExecutionReport, ExecError>;

@@ -63,10 +63,14 @@ impl PlannerConfig {
             )));
         }
         if self.max_iterations == 0 {
-            return Err(PlannerError::InvalidConfig("max_iterations must be at least 1".into()));
+            return Err(PlannerError::InvalidConfig(
+                "max_iterations must be at least 1".into(),
+            ));
         }
         if self.max_checks_per_iteration == 0 {
-            return Err(PlannerError::InvalidConfig("max_checks_per_iteration must be at least 1".into()));
+            return Err(PlannerError::InvalidConfig(
+                "max_checks_per_iteration must be at least 1".into(),
+            ));
         }
         self.ground
             .validate()

@@ -113,8 +113,14 @@ impl Event<'_> {
             Event::InitialScan { .. } => "initial_scan",
             Event::IterationStart { .. } => "iteration_start",
             Event::Generate2DMap { .. } => "generate_2d_map",
-            Event::GenerateViews { behavior: Behavior::Target, .. } => "gen_poi_view_poses",
-            Event::GenerateViews { behavior: Behavior::Exploration, .. } => "gen_exploration_view_poses",
+            Event::GenerateViews {
+                behavior: Behavior::Target,
+                ..
+            } => "gen_poi_view_poses",
+            Event::GenerateViews {
+                behavior: Behavior::Exploration,
+                ..
+            } => "gen_exploration_view_poses",
             Event::FilterPoses { .. } => "filter_poses",
             Event::EvaluatePoses { .. } => "evaluate_poses",
             Event::CheckCandidate { .. } => "check_candidate",

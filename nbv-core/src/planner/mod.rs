@@ -43,7 +43,9 @@ use crate::camera::DepthFrame;
 use crate::candidate::{Behavior, Candidate};
 use crate::error::{ExecError, PlannerError};
 use crate::geom::Poi;
-use crate::traits::{GainEvaluator, MotionExecutor, PlanOutcome, PlanningContext, ViewGenerator, VolumeMap};
+use crate::traits::{
+    GainEvaluator, MotionExecutor, PlanOutcome, PlanningContext, ViewGenerator, VolumeMap,
+};
 use std::time::Instant;
 
 /// Drives Algorithm 1 over a map `M`, a view generator `G`, a gain
@@ -89,9 +91,17 @@ where
 {
     /// A planner; errors on a bad configuration or POI (NaN, radius <= 0,
     /// centre outside the map's bounds).
-    pub fn new(map: M, generator: G, evaluator: E, executor: X, poi: Poi, config: PlannerConfig) -> Result<Self, PlannerError> {
+    pub fn new(
+        map: M,
+        generator: G,
+        evaluator: E,
+        executor: X,
+        poi: Poi,
+        config: PlannerConfig,
+    ) -> Result<Self, PlannerError> {
         config.validate()?;
-        if !poi.center.iter().all(|v| v.is_finite()) || !poi.radius.is_finite() || poi.radius <= 0.0 {
+        if !poi.center.iter().all(|v| v.is_finite()) || !poi.radius.is_finite() || poi.radius <= 0.0
+        {
             return Err(PlannerError::InvalidPoi(format!(
                 "centre {:?} radius {} (need finite values and radius > 0)",
                 poi.center, poi.radius
@@ -100,10 +110,24 @@ where
         if !map.bounds().contains(&poi.center) {
             return Err(PlannerError::InvalidPoi(format!(
                 "centre ({:.3}, {:.3}, {:.3}) is outside the map bounds {:?} .. {:?}",
-                poi.center.x, poi.center.y, poi.center.z, map.bounds().min, map.bounds().max
+                poi.center.x,
+                poi.center.y,
+                poi.center.z,
+                map.bounds().min,
+                map.bounds().max
             )));
         }
-        Ok(Self { map, generator, evaluator, executor, poi, config, candidates: Vec::new(), gains: Vec::new(), order: Vec::new() })
+        Ok(Self {
+            map,
+            generator,
+            evaluator,
+            executor,
+            poi,
+            config,
+            candidates: Vec::new(),
+            gains: Vec::new(),
+            order: Vec::new(),
+        })
     }
 
     /// The map.
@@ -148,13 +172,24 @@ where
         let poi = self.poi;
         // Line 1: InitialScan.
         let t = Instant::now();
-        let mut sink = FrameSink { map: &mut self.map, fused: 0, rejected: 0 };
+        let mut sink = FrameSink {
+            map: &mut self.map,
+            fused: 0,
+            rejected: 0,
+        };
         let scan_s = self
             .executor
             .initial_scan(&mut |f| sink.push(f))
-            .map_err(|source| PlannerError::Executor { step: "initial_scan", source })?;
+            .map_err(|source| PlannerError::Executor {
+                step: "initial_scan",
+                source,
+            })?;
         let (initial_frames, initial_rejected) = (sink.fused, sink.rejected);
-        observer.on_event(&Event::InitialScan { frames: initial_frames, robot_s: scan_s, wall_s: secs(t) });
+        observer.on_event(&Event::InitialScan {
+            frames: initial_frames,
+            robot_s: scan_s,
+            wall_s: secs(t),
+        });
         let initial_unknown = self.map.unknown_in_sphere(poi.center, poi.radius);
 
         // Line 2.
@@ -168,7 +203,13 @@ where
         'outer: for index in 0..self.config.max_iterations {
             observer.on_event(&Event::IterationStart { index, behavior });
             let mut d = StepDurations::default();
-            let feet = self.executor.feet_pose().map_err(|source| PlannerError::Executor { step: "feet_pose", source })?;
+            let feet = self
+                .executor
+                .feet_pose()
+                .map_err(|source| PlannerError::Executor {
+                    step: "feet_pose",
+                    source,
+                })?;
             // Line 4: Generate2DMap (plus M'3D for the collision check).
             let t = Instant::now();
             let mut params = self.config.ground.clone();
@@ -176,7 +217,10 @@ where
             let ground = self.map.ground_maps(&params)?;
             let collision = self.map.collision_grid(&params)?;
             d.generate_2d_map = secs(t);
-            observer.on_event(&Event::Generate2DMap { frontier: ground.frontier.len(), wall_s: d.generate_2d_map });
+            observer.on_event(&Event::Generate2DMap {
+                frontier: ground.frontier.len(),
+                wall_s: d.generate_2d_map,
+            });
 
             let mut rec = IterationRecord {
                 index,
@@ -204,18 +248,30 @@ where
             let mut next_behavior = behavior;
             let mut end: Option<Termination> = None;
             {
-                let ctx = PlanningContext { map: &self.map, poi: &poi, feet, ground: &ground, collision: &collision, ground_params: &params };
+                let ctx = PlanningContext {
+                    map: &self.map,
+                    poi: &poi,
+                    feet,
+                    ground: &ground,
+                    collision: &collision,
+                    ground_params: &params,
+                };
                 // Lines 5-9.
                 let t = Instant::now();
                 self.candidates.clear();
-                self.generator.generate(&ctx, behavior, &mut self.candidates);
+                self.generator
+                    .generate(&ctx, behavior, &mut self.candidates);
                 let gen_s = secs(t);
                 match behavior {
                     Behavior::Target => rec.durations_s.gen_poi_view_poses = gen_s,
                     Behavior::Exploration => rec.durations_s.gen_exploration_view_poses = gen_s,
                 }
                 rec.generated = self.candidates.len();
-                observer.on_event(&Event::GenerateViews { behavior, count: rec.generated, wall_s: gen_s });
+                observer.on_event(&Event::GenerateViews {
+                    behavior,
+                    count: rec.generated,
+                    wall_s: gen_s,
+                });
                 if let Some(index) = self.candidates.iter().position(|c| !c.is_finite()) {
                     return Err(PlannerError::InvalidCandidate { index });
                 }
@@ -224,14 +280,18 @@ where
                 self.generator.filter(&ctx, &mut self.candidates);
                 rec.durations_s.filter_poses = secs(t);
                 rec.filtered = self.candidates.len();
-                observer.on_event(&Event::FilterPoses { kept: rec.filtered, wall_s: rec.durations_s.filter_poses });
+                observer.on_event(&Event::FilterPoses {
+                    kept: rec.filtered,
+                    wall_s: rec.durations_s.filter_poses,
+                });
                 if let Some(index) = self.candidates.iter().position(|c| !c.is_finite()) {
                     return Err(PlannerError::InvalidCandidate { index });
                 }
                 // Line 11.
                 let t = Instant::now();
                 self.gains.clear();
-                self.evaluator.evaluate(&ctx, behavior, &self.candidates, &mut self.gains);
+                self.evaluator
+                    .evaluate(&ctx, behavior, &self.candidates, &mut self.gains);
                 rec.durations_s.evaluate_poses = secs(t);
                 if self.gains.len() != self.candidates.len() {
                     return Err(PlannerError::Evaluator(format!(
@@ -241,17 +301,25 @@ where
                     )));
                 }
                 if let Some(i) = self.gains.iter().position(|g| !g.is_finite() || *g < 0.0) {
-                    return Err(PlannerError::Evaluator(format!("gain {} of candidate {i} is not finite and >= 0", self.gains[i])));
+                    return Err(PlannerError::Evaluator(format!(
+                        "gain {} of candidate {i} is not finite and >= 0",
+                        self.gains[i]
+                    )));
                 }
                 rec.evaluated = self.candidates.len();
                 rec.best_gain = self.gains.iter().copied().reduce(f64::max);
-                observer.on_event(&Event::EvaluatePoses { count: rec.evaluated, best_gain: rec.best_gain, wall_s: rec.durations_s.evaluate_poses });
+                observer.on_event(&Event::EvaluatePoses {
+                    count: rec.evaluated,
+                    best_gain: rec.best_gain,
+                    wall_s: rec.durations_s.evaluate_poses,
+                });
 
                 // Line 12: decreasing gain, ties by index (deterministic).
                 self.order.clear();
                 self.order.extend(0..self.candidates.len());
                 let gains = &self.gains;
-                self.order.sort_by(|&a, &b| gains[b].total_cmp(&gains[a]).then(a.cmp(&b)));
+                self.order
+                    .sort_by(|&a, &b| gains[b].total_cmp(&gains[a]).then(a.cmp(&b)));
 
                 let mut low_gain = self.order.is_empty();
                 for &i in &self.order {
@@ -265,26 +333,43 @@ where
                         break;
                     }
                     // Line 20.
-                    let attempt = self
-                        .executor
-                        .plan(&ctx, &self.candidates[i])
-                        .map_err(|source| PlannerError::Executor { step: "plan", source })?;
+                    let attempt =
+                        self.executor
+                            .plan(&ctx, &self.candidates[i])
+                            .map_err(|source| PlannerError::Executor {
+                                step: "plan",
+                                source,
+                            })?;
                     rec.collision_checked += 1;
                     rec.durations_s.check_mov_primitive_collisions += attempt.collision_s;
                     rec.durations_s.plan_walk_to += attempt.walk_plan_s;
                     let outcome = match &attempt.outcome {
                         PlanOutcome::Feasible(_) => CheckOutcome::Feasible,
                         PlanOutcome::PrimitiveCollision => CheckOutcome::PrimitiveCollision,
-                        PlanOutcome::WalkInfeasible { reason } => CheckOutcome::WalkInfeasible { reason: reason.clone() },
+                        PlanOutcome::WalkInfeasible { reason } => CheckOutcome::WalkInfeasible {
+                            reason: reason.clone(),
+                        },
                     };
                     if !matches!(outcome, CheckOutcome::PrimitiveCollision) {
                         rec.walk_planned += 1;
                     }
-                    let check = CandidateCheck { index: i, gain: g, outcome };
-                    observer.on_event(&Event::CheckCandidate { check: &check, collision_s: attempt.collision_s, walk_plan_s: attempt.walk_plan_s });
+                    let check = CandidateCheck {
+                        index: i,
+                        gain: g,
+                        outcome,
+                    };
+                    observer.on_event(&Event::CheckCandidate {
+                        check: &check,
+                        collision_s: attempt.collision_s,
+                        walk_plan_s: attempt.walk_plan_s,
+                    });
                     rec.checks.push(check);
                     if let PlanOutcome::Feasible(plan) = attempt.outcome {
-                        rec.chosen = Some(ChosenView { index: i, gain: g, candidate: self.candidates[i] });
+                        rec.chosen = Some(ChosenView {
+                            index: i,
+                            gain: g,
+                            candidate: self.candidates[i],
+                        });
                         chosen_plan = Some(plan);
                         break;
                     }
@@ -295,7 +380,11 @@ where
                         match behavior {
                             // Lines 14-15.
                             Behavior::Exploration => {
-                                end = Some(if self.order.is_empty() { Termination::NoCandidates } else { Termination::LowGainInExploration });
+                                end = Some(if self.order.is_empty() {
+                                    Termination::NoCandidates
+                                } else {
+                                    Termination::LowGainInExploration
+                                });
                             }
                             // Line 17.
                             Behavior::Target => {
@@ -323,16 +412,27 @@ where
                     rec.durations_s.walk_to = report.walk_s;
                     rec.durations_s.execute_mov_primitive = report.primitive_s;
                     rec.execution = Some(report);
-                    observer.on_event(&Event::Executed { report: &report, wall_s: secs(t) });
+                    observer.on_event(&Event::Executed {
+                        report: &report,
+                        wall_s: secs(t),
+                    });
                     // Line 23.
                     let t = Instant::now();
-                    let mut sink = FrameSink { map: &mut self.map, fused: 0, rejected: 0 };
+                    let mut sink = FrameSink {
+                        map: &mut self.map,
+                        fused: 0,
+                        rejected: 0,
+                    };
                     let robot_s = self.executor.observe(&mut |f| sink.push(f))?;
                     let (fused, rejected) = (sink.fused, sink.rejected);
                     rec.frames = fused;
                     rec.rejected_frames = rejected;
                     rec.durations_s.observation = robot_s;
-                    observer.on_event(&Event::Observation { frames: fused, robot_s, wall_s: secs(t) });
+                    observer.on_event(&Event::Observation {
+                        frames: fused,
+                        robot_s,
+                        wall_s: secs(t),
+                    });
                     Ok(())
                 });
                 match result {
@@ -350,7 +450,9 @@ where
                         observer.on_event(&Event::ExecutionFailed { error: &text });
                         failures.push(text.clone());
                         consecutive_failures += 1;
-                        rec.outcome = IterationOutcome::ExecutionFailed { error: text.clone() };
+                        rec.outcome = IterationOutcome::ExecutionFailed {
+                            error: text.clone(),
+                        };
                         if consecutive_failures > self.config.max_consecutive_failures {
                             end = Some(Termination::TooManyFailures { last_error: text });
                         }
@@ -369,12 +471,17 @@ where
                 break 'outer;
             }
             if next_behavior != behavior {
-                observer.on_event(&Event::BehaviorChanged { from: behavior, to: next_behavior });
+                observer.on_event(&Event::BehaviorChanged {
+                    from: behavior,
+                    to: next_behavior,
+                });
                 behavior = next_behavior;
             }
         }
 
-        observer.on_event(&Event::Terminated { termination: &termination });
+        observer.on_event(&Event::Terminated {
+            termination: &termination,
+        });
         Ok(RunReport {
             initial_scan_s: scan_s,
             initial_frames,

@@ -191,6 +191,8 @@ impl RunReport {
 
     /// The iterations that reached and observed a view (the NBVs).
     pub fn nbvs(&self) -> impl Iterator<Item = &IterationRecord> {
-        self.iterations.iter().filter(|r| r.outcome == IterationOutcome::Observed)
+        self.iterations
+            .iter()
+            .filter(|r| r.outcome == IterationOutcome::Observed)
     }
 }
