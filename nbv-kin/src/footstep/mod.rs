@@ -1,0 +1,1 @@
+//! Footstep planning on the 2D map (PlanWalkTo, Section III-E).

@@ -1,0 +1,1 @@
+//! A client of the qi messaging protocol that NAOqi speaks (issue 9).
