@@ -1,0 +1,385 @@
+//! The movement-primitive library `J` (Section III-A): the primitives, the
+//! three sets (full, standard, exploration), the sub-trajectory cut, and the
+//! JSON file format with its version field.
+
+use crate::error::NaoError;
+use crate::urdf::CameraMount;
+use nalgebra::Isometry3;
+use nbv_core::{PrimitiveId, PrimitiveView};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Version of the JSON format that [`PrimitiveLibrary::save_json`] writes and
+/// [`PrimitiveLibrary::load_json`] accepts.
+pub const LIBRARY_VERSION: u32 = 1;
+
+/// First id of the standard set (ids are unique across the three sets).
+pub const STANDARD_ID_BASE: u32 = 100_000;
+/// First id of the exploration set.
+pub const EXPLORATION_ID_BASE: u32 = 200_000;
+
+/// Which of the three sets a primitive belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PrimitiveSet {
+    /// The paper's whole-body set `J` (Table I ranges, sub-trajectories included).
+    Full,
+    /// The baseline's head pan and tilt only (no body motion).
+    Standard,
+    /// The narrower whole-body set used in the EXPLORATION behaviour.
+    Exploration,
+}
+
+impl PrimitiveSet {
+    /// The set an id belongs to (by its range).
+    pub fn of(id: PrimitiveId) -> Self {
+        if id.0 >= EXPLORATION_ID_BASE {
+            PrimitiveSet::Exploration
+        } else if id.0 >= STANDARD_ID_BASE {
+            PrimitiveSet::Standard
+        } else {
+            PrimitiveSet::Full
+        }
+    }
+
+    /// First id of the set.
+    pub fn id_base(self) -> u32 {
+        match self {
+            PrimitiveSet::Full => 0,
+            PrimitiveSet::Standard => STANDARD_ID_BASE,
+            PrimitiveSet::Exploration => EXPLORATION_ID_BASE,
+        }
+    }
+
+    /// Lower-case name ("full", "standard", "exploration").
+    pub fn name(self) -> &'static str {
+        match self {
+            PrimitiveSet::Full => "full",
+            PrimitiveSet::Standard => "standard",
+            PrimitiveSet::Exploration => "exploration",
+        }
+    }
+}
+
+/// One movement primitive `J_l = {j_{l,1}, ..., j_{l,K_l}}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MovementPrimitive {
+    /// Unique id in the library.
+    pub id: PrimitiveId,
+    /// The head-orientation target `(alpha, beta, gamma)` of the trajectory
+    /// this primitive was cut from, rad (Section III-A). A cut primitive
+    /// (`cut > 0`) stops before reaching it; its reached orientation is the
+    /// rotation of `camera_in_feet`.
+    pub euler: [f64; 3],
+    /// Index of the generating triplet (or grid point) within its set.
+    pub source: u32,
+    /// Samples removed from the end of the source trajectory (`k` of
+    /// `K_l - k`, a multiple of `S`; 0 for the full trajectory).
+    pub cut: u32,
+    /// Joint configurations every `T_sampling`, in the model's joint order
+    /// (`RobotModel::joint_names`), rad; the first is the standing posture.
+    pub samples: Vec<Vec<f64>>,
+    /// `(K_l - 1) T_sampling`, seconds.
+    pub duration: f64,
+    /// `F_T_C`: the optical frame of the depth camera in the feet frame at
+    /// the last sample.
+    pub camera_in_feet: Isometry3<f64>,
+    /// The torso (root link) pose in the feet frame at every sample (to pose
+    /// the collision model at a feet pose without re-solving anything).
+    pub base_in_feet: Vec<Isometry3<f64>>,
+}
+
+impl MovementPrimitive {
+    /// The core view of this primitive (id, final camera pose, duration).
+    pub fn view(&self) -> PrimitiveView {
+        PrimitiveView {
+            id: self.id,
+            camera_in_feet: self.camera_in_feet,
+            duration: self.duration,
+        }
+    }
+
+    /// Number of samples `K_l`.
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+
+    /// Whether the primitive has no sample (never true for a generated one).
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    /// The planar (x, y) displacement of the camera from `standing_camera`
+    /// (both in the feet frame), metres: `(forward, lateral)`.
+    pub fn camera_shift(&self, standing_camera: &Isometry3<f64>) -> (f64, f64) {
+        let d = self.camera_in_feet.translation.vector - standing_camera.translation.vector;
+        (d.x, d.y)
+    }
+}
+
+/// Sub-trajectories `{j_1, ..., j_{K_l - k}}` for `k in {0, S, 2S, ...}`
+/// with at least `min_samples` samples each (Section III-A), as `k` values
+/// in increasing order. `S = 0` gives only the full trajectory.
+pub fn sub_trajectory_cuts(len: usize, step: usize, min_samples: usize) -> Vec<usize> {
+    let mut out = Vec::new();
+    let min = min_samples.max(1);
+    if len < min {
+        return out;
+    }
+    if step == 0 {
+        out.push(0);
+        return out;
+    }
+    let mut k = 0;
+    while len >= k + min {
+        out.push(k);
+        k += step;
+    }
+    out
+}
+
+/// The library `J`: three sets generated by the same machinery, and what
+/// they were generated for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PrimitiveLibrary {
+    /// Format version ([`LIBRARY_VERSION`]).
+    pub version: u32,
+    /// The model's independent joints, the order of every sample.
+    pub joint_names: Vec<String>,
+    /// The camera mount the camera poses were computed with.
+    pub mount: CameraMount,
+    /// Sampling time `T_sampling`, seconds (Table I: 0.05).
+    pub t_sampling: f64,
+    /// The camera (optical frame) in the feet frame at the standing posture.
+    pub standing_camera_in_feet: Isometry3<f64>,
+    /// The whole-body set of the paper (ids from 0).
+    pub full: Vec<MovementPrimitive>,
+    /// Head pan and tilt only (ids from [`STANDARD_ID_BASE`]).
+    pub standard: Vec<MovementPrimitive>,
+    /// The narrower set of EXPLORATION (ids from [`EXPLORATION_ID_BASE`]).
+    pub exploration: Vec<MovementPrimitive>,
+}
+
+impl PrimitiveLibrary {
+    /// The primitives of one set.
+    pub fn set(&self, set: PrimitiveSet) -> &[MovementPrimitive] {
+        match set {
+            PrimitiveSet::Full => &self.full,
+            PrimitiveSet::Standard => &self.standard,
+            PrimitiveSet::Exploration => &self.exploration,
+        }
+    }
+
+    /// The primitive with this id, if any (binary search: ids are sorted
+    /// within each set).
+    pub fn get(&self, id: PrimitiveId) -> Option<&MovementPrimitive> {
+        let s = self.set(PrimitiveSet::of(id));
+        s.binary_search_by_key(&id, |p| p.id).ok().map(|i| &s[i])
+    }
+
+    /// [`PrimitiveView`]s of a set for the view generator.
+    pub fn views(&self, set: PrimitiveSet) -> Vec<PrimitiveView> {
+        self.set(set).iter().map(MovementPrimitive::view).collect()
+    }
+
+    /// Largest `(forward, lateral)` camera displacement from standing over a
+    /// set, metres (absolute values).
+    pub fn max_shifts(&self, set: PrimitiveSet) -> (f64, f64) {
+        self.set(set).iter().fold((0.0f64, 0.0f64), |(f, l), p| {
+            let (dx, dy) = p.camera_shift(&self.standing_camera_in_feet);
+            (f.max(dx.abs()), l.max(dy.abs()))
+        })
+    }
+
+    /// The library as pretty JSON.
+    pub fn to_json(&self) -> Result<String, NaoError> {
+        serde_json::to_string(self).map_err(|source| NaoError::Json {
+            path: "<string>".into(),
+            source,
+        })
+    }
+
+    /// Parses and validates a library ([`PrimitiveLibrary::validate`]).
+    pub fn from_json(s: &str) -> Result<Self, NaoError> {
+        Self::parse(s, "<string>")
+    }
+
+    fn parse(s: &str, path: &str) -> Result<Self, NaoError> {
+        // Read the version first so that a file of another version is
+        // reported as such, not as a field mismatch.
+        #[derive(Deserialize)]
+        struct VersionOnly {
+            version: u32,
+        }
+        let v: VersionOnly = serde_json::from_str(s).map_err(|source| NaoError::Json {
+            path: path.to_string(),
+            source,
+        })?;
+        if v.version != LIBRARY_VERSION {
+            return Err(NaoError::VersionMismatch {
+                found: v.version,
+                expected: LIBRARY_VERSION,
+            });
+        }
+        let lib: Self = serde_json::from_str(s).map_err(|source| NaoError::Json {
+            path: path.to_string(),
+            source,
+        })?;
+        lib.validate()?;
+        Ok(lib)
+    }
+
+    /// Writes the library as JSON.
+    pub fn save_json(&self, path: impl AsRef<Path>) -> Result<(), NaoError> {
+        let p = path.as_ref();
+        let s = self.to_json()?;
+        std::fs::write(p, s).map_err(|source| NaoError::Io {
+            action: "write",
+            path: p.display().to_string(),
+            source,
+        })
+    }
+
+    /// Reads and validates a library written by [`PrimitiveLibrary::save_json`].
+    pub fn load_json(path: impl AsRef<Path>) -> Result<Self, NaoError> {
+        let p = path.as_ref();
+        let s = std::fs::read_to_string(p).map_err(|source| NaoError::Io {
+            action: "read",
+            path: p.display().to_string(),
+            source,
+        })?;
+        Self::parse(&s, &p.display().to_string())
+    }
+
+    /// Checks the internal consistency: version, finite numbers, one joint
+    /// vector of the right length per sample, one base pose per sample,
+    /// `duration = (K_l - 1) T_sampling`, ids sorted, unique and in their
+    /// set's range.
+    pub fn validate(&self) -> Result<(), NaoError> {
+        let bad = |reason: String| Err(NaoError::Inconsistent { reason });
+        if self.version != LIBRARY_VERSION {
+            return Err(NaoError::VersionMismatch {
+                found: self.version,
+                expected: LIBRARY_VERSION,
+            });
+        }
+        if !(self.t_sampling.is_finite() && self.t_sampling > 0.0) {
+            return bad(format!("t_sampling = {} is not > 0", self.t_sampling));
+        }
+        if !self.mount.is_valid() {
+            return bad("camera mount has non-finite numbers".into());
+        }
+        if !nbv_core::geom::isometry_is_finite(&self.standing_camera_in_feet) {
+            return bad("standing camera pose is not finite".into());
+        }
+        let dof = self.joint_names.len();
+        for set in [
+            PrimitiveSet::Full,
+            PrimitiveSet::Standard,
+            PrimitiveSet::Exploration,
+        ] {
+            let mut prev: Option<u32> = None;
+            for p in self.set(set) {
+                let id = p.id.0;
+                if PrimitiveSet::of(p.id) != set {
+                    return bad(format!("primitive {id} is in the {} set but its id belongs to the {} set", set.name(), PrimitiveSet::of(p.id).name()));
+                }
+                if prev.is_some_and(|q| q >= id) {
+                    return bad(format!("ids of the {} set are not strictly increasing at {id}", set.name()));
+                }
+                prev = Some(id);
+                if p.samples.is_empty() {
+                    return bad(format!("primitive {id} has no sample"));
+                }
+                if p.base_in_feet.len() != p.samples.len() {
+                    return bad(format!(
+                        "primitive {id} has {} samples but {} base poses",
+                        p.samples.len(),
+                        p.base_in_feet.len()
+                    ));
+                }
+                for (k, q) in p.samples.iter().enumerate() {
+                    if q.len() != dof {
+                        return bad(format!(
+                            "primitive {id} sample {k} has {} joints, the library names {dof}",
+                            q.len()
+                        ));
+                    }
+                    if q.iter().any(|v| !v.is_finite()) {
+                        return bad(format!("primitive {id} sample {k} is not finite"));
+                    }
+                }
+                if p.base_in_feet.iter().any(|b| !nbv_core::geom::isometry_is_finite(b))
+                    || !nbv_core::geom::isometry_is_finite(&p.camera_in_feet)
+                    || p.euler.iter().any(|v| !v.is_finite())
+                {
+                    return bad(format!("primitive {id} has a non-finite pose or target"));
+                }
+                let expected = (p.samples.len() - 1) as f64 * self.t_sampling;
+                if (p.duration - expected).abs() > 1e-9 {
+                    return bad(format!(
+                        "primitive {id} lasts {} s but its {} samples at {} s mean {expected} s",
+                        p.duration,
+                        p.samples.len(),
+                        self.t_sampling
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Errors when the library was made for another model (joint names) or
+    /// camera mount.
+    pub fn check_compatible(
+        &self,
+        joint_names: &[String],
+        mount: &CameraMount,
+    ) -> Result<(), NaoError> {
+        if self.joint_names != joint_names {
+            return Err(NaoError::Inconsistent {
+                reason: format!(
+                    "library joints {:?} differ from the model's {:?}",
+                    self.joint_names, joint_names
+                ),
+            });
+        }
+        if &self.mount != mount {
+            return Err(NaoError::Inconsistent {
+                reason: format!(
+                    "library was generated for camera mount {:?}, the model has {:?}",
+                    self.mount, mount
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cuts_follow_k_l_minus_multiples_of_s() {
+        assert_eq!(sub_trajectory_cuts(20, 8, 2), vec![0, 8, 16]);
+        assert_eq!(sub_trajectory_cuts(17, 8, 2), vec![0, 8]);
+        assert_eq!(sub_trajectory_cuts(18, 8, 2), vec![0, 8, 16]);
+        assert_eq!(sub_trajectory_cuts(1, 8, 2), Vec::<usize>::new());
+        assert_eq!(sub_trajectory_cuts(1, 8, 1), vec![0]);
+        assert_eq!(sub_trajectory_cuts(5, 0, 2), vec![0]);
+    }
+
+    #[test]
+    fn set_ranges_are_disjoint() {
+        assert_eq!(PrimitiveSet::of(PrimitiveId(5)), PrimitiveSet::Full);
+        assert_eq!(
+            PrimitiveSet::of(PrimitiveId(STANDARD_ID_BASE + 3)),
+            PrimitiveSet::Standard
+        );
+        assert_eq!(
+            PrimitiveSet::of(PrimitiveId(EXPLORATION_ID_BASE)),
+            PrimitiveSet::Exploration
+        );
+    }
+}
