@@ -239,6 +239,30 @@ pub enum FreeRegion {
 }
 
 impl FreeRegion {
+    /// Whether every value is finite and the region has a non-negative size
+    /// (radius >= 0, `z_min <= z_max`, box `min <= max`).
+    pub fn is_valid(&self) -> bool {
+        match self {
+            FreeRegion::Cylinder {
+                center,
+                radius,
+                z_min,
+                z_max,
+            } => {
+                center.x.is_finite()
+                    && center.y.is_finite()
+                    && radius.is_finite()
+                    && *radius >= 0.0
+                    && z_min.is_finite()
+                    && z_max.is_finite()
+                    && z_min <= z_max
+            }
+            FreeRegion::Box(b) => {
+                (0..3).all(|i| b.min[i].is_finite() && b.max[i].is_finite() && b.min[i] <= b.max[i])
+            }
+        }
+    }
+
     /// Whether the point lies inside the region.
     pub fn contains(&self, p: &Point3<f64>) -> bool {
         match self {
@@ -297,6 +321,13 @@ impl GroundMapParams {
                 what: "ground map z_min",
                 value: self.z_min,
                 expected: "finite and < z_max",
+            });
+        }
+        if let Some(i) = self.free_regions.iter().position(|r| !r.is_valid()) {
+            return Err(CoreError::OutOfRange {
+                what: "ground map free region",
+                value: i as f64,
+                expected: "every free region finite with a non-negative size (value = its index)",
             });
         }
         Ok(())

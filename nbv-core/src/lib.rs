@@ -43,8 +43,9 @@ pub use grid::{
     Connectivity, FreeRegion, Grid2D, GroundMapParams, GroundMaps, VoxelGrid, CONNECTIVITY_BLOCKED,
 };
 pub use planner::{
-    CandidateCheck, CheckOutcome, Event, IterationRecord, Planner, PlannerConfig, PlannerObserver,
-    RunReport, StepDurations, Termination, UnreachablePolicy,
+    CandidateCheck, CheckOutcome, ChosenView, Event, IterationOutcome, IterationRecord, Planner,
+    PlannerConfig, PlannerObserver, RunReport, StepDurations, Termination, UnreachablePolicy,
+    DEFAULT_GAIN_THRESHOLD,
 };
 pub use traits::{
     ExecutionReport, GainEvaluator, IntegrationStats, Localizer, MotionExecutor, PlanAttempt,

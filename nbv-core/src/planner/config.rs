@@ -19,6 +19,15 @@ pub enum UnreachablePolicy {
 }
 
 /// Configuration of [`crate::Planner`].
+///
+/// Choices where Algorithm 1 is silent, fixed here rather than configured:
+/// - an empty candidate set (none generated, or none kept by FilterPoses)
+///   counts as "no gain above `g_th`": TARGET switches to EXPLORATION,
+///   EXPLORATION ends the run with [`crate::Termination::NoCandidates`];
+/// - ties in gain are checked in order of the lower candidate index;
+/// - a candidate with exactly `g_th` is checked (line 13 tests `g_i < g_th`);
+/// - after a failed WalkTo / ExecuteMovPrimitive / Observation the behaviour
+///   is kept and the next iteration plans from the robot's new feet pose.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlannerConfig {
     /// Gain threshold `g_th` (Table I default 5500). Finite and >= 0.
@@ -30,10 +39,15 @@ pub struct PlannerConfig {
     pub on_all_unreachable: UnreachablePolicy,
     /// Consecutive executor failures (walk, primitive, observation) tolerated
     /// before the run ends with [`crate::Termination::TooManyFailures`]
-    /// (default 3). 0 ends the run on the first failure.
+    /// (default 3): the run ends at failure number
+    /// `max_consecutive_failures + 1`, so 0 ends it on the first failure.
+    /// The count resets only when a view is reached and observed; an
+    /// iteration that executes nothing (a behaviour switch) leaves it as is.
     pub max_consecutive_failures: usize,
     /// Most candidates checked for reachability in one iteration before it is
-    /// treated as "all unreachable" (default `usize::MAX`: all of them).
+    /// treated as "all unreachable" (default `usize::MAX`: all of them). At
+    /// least 1. A candidate below `g_th` ends the checks first, so reaching
+    /// the cap is never mistaken for low gain.
     pub max_checks_per_iteration: usize,
     /// Parameters of M2D, MU, M2D^e and M'3D (Table I defaults). The planner
     /// adds the executor's body regions to `free_regions` each iteration.

@@ -19,6 +19,11 @@
 //!       switch to EXPLORATION per [`UnreachablePolicy`]
 //! ```
 //!
+//! "Every candidate unreachable" means the loop of line 12 ran out of
+//! candidates (or hit [`PlannerConfig::max_checks_per_iteration`]) without
+//! meeting one below `g_th`. Unreachable candidates followed by one below
+//! `g_th` take line 13's low-gain branch, as the listing says.
+//!
 //! Choices where the paper is silent, all documented on [`PlannerConfig`]:
 //! an empty candidate set counts as "no gain above g_th" (TARGET switches to
 //! EXPLORATION, EXPLORATION ends with [`Termination::NoCandidates`]); ties in
@@ -41,7 +46,7 @@ pub use report::{
 
 use crate::camera::DepthFrame;
 use crate::candidate::{Behavior, Candidate};
-use crate::error::{ExecError, PlannerError};
+use crate::error::{ExecError, LocalizationError, PlannerError};
 use crate::geom::Poi;
 use crate::traits::{
     GainEvaluator, MotionExecutor, PlanOutcome, PlanningContext, ViewGenerator, VolumeMap,
@@ -80,6 +85,21 @@ impl<M: VolumeMap> FrameSink<'_, M> {
 
 fn secs(t: Instant) -> f64 {
     t.elapsed().as_secs_f64()
+}
+
+/// A duration an executor reported must be finite and >= 0 (a NaN would
+/// also make the report unreadable: JSON has no NaN).
+fn check_time(step: &'static str, what: &str, value: f64) -> Result<(), PlannerError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(PlannerError::Executor {
+            step,
+            source: ExecError::InvalidRequest(format!(
+                "the executor reported {what} = {value} s; durations must be finite and >= 0"
+            )),
+        })
+    }
 }
 
 impl<M, G, E, X> Planner<M, G, E, X>
@@ -184,6 +204,7 @@ where
                 step: "initial_scan",
                 source,
             })?;
+        check_time("initial_scan", "robot time", scan_s)?;
         let (initial_frames, initial_rejected) = (sink.fused, sink.rejected);
         observer.on_event(&Event::InitialScan {
             frames: initial_frames,
@@ -210,10 +231,27 @@ where
                     step: "feet_pose",
                     source,
                 })?;
+            if !feet.is_finite() {
+                return Err(PlannerError::Executor {
+                    step: "feet_pose",
+                    source: ExecError::Localization(LocalizationError::Lost(format!(
+                        "feet pose ({}, {}, {}) is not finite",
+                        feet.x, feet.y, feet.theta
+                    ))),
+                });
+            }
             // Line 4: Generate2DMap (plus M'3D for the collision check).
             let t = Instant::now();
             let mut params = self.config.ground.clone();
             params.free_regions.extend(self.executor.body_regions());
+            if let Some(r) = params.free_regions.iter().find(|r| !r.is_valid()) {
+                return Err(PlannerError::Executor {
+                    step: "body_regions",
+                    source: ExecError::InvalidRequest(format!(
+                        "free region {r:?} has a non-finite value or a negative size"
+                    )),
+                });
+            }
             let ground = self.map.ground_maps(&params)?;
             let collision = self.map.collision_grid(&params)?;
             d.generate_2d_map = secs(t);
@@ -306,6 +344,11 @@ where
                         self.gains[i]
                     )));
                 }
+                // -0.0 passes the check above; make it +0.0 so that the total
+                // order below breaks its tie with +0.0 by index, like any tie.
+                for g in &mut self.gains {
+                    *g += 0.0;
+                }
                 rec.evaluated = self.candidates.len();
                 rec.best_gain = self.gains.iter().copied().reduce(f64::max);
                 observer.on_event(&Event::EvaluatePoses {
@@ -340,6 +383,8 @@ where
                                 step: "plan",
                                 source,
                             })?;
+                    check_time("plan", "collision_s", attempt.collision_s)?;
+                    check_time("plan", "walk_plan_s", attempt.walk_plan_s)?;
                     rec.collision_checked += 1;
                     rec.durations_s.check_mov_primitive_collisions += attempt.collision_s;
                     rec.durations_s.plan_walk_to += attempt.walk_plan_s;
@@ -408,33 +453,45 @@ where
             if let Some(plan) = chosen_plan {
                 // Lines 21-22.
                 let t = Instant::now();
-                let result = self.executor.execute(&plan).and_then(|report| {
-                    rec.durations_s.walk_to = report.walk_s;
-                    rec.durations_s.execute_mov_primitive = report.primitive_s;
-                    rec.execution = Some(report);
-                    observer.on_event(&Event::Executed {
-                        report: &report,
-                        wall_s: secs(t),
-                    });
-                    // Line 23.
-                    let t = Instant::now();
-                    let mut sink = FrameSink {
-                        map: &mut self.map,
-                        fused: 0,
-                        rejected: 0,
-                    };
-                    let robot_s = self.executor.observe(&mut |f| sink.push(f))?;
-                    let (fused, rejected) = (sink.fused, sink.rejected);
-                    rec.frames = fused;
-                    rec.rejected_frames = rejected;
-                    rec.durations_s.observation = robot_s;
-                    observer.on_event(&Event::Observation {
-                        frames: fused,
-                        robot_s,
-                        wall_s: secs(t),
-                    });
-                    Ok(())
-                });
+                let result = match self.executor.execute(&plan) {
+                    Ok(report) => {
+                        check_time("execute", "walk_s", report.walk_s)?;
+                        check_time("execute", "primitive_s", report.primitive_s)?;
+                        rec.durations_s.walk_to = report.walk_s;
+                        rec.durations_s.execute_mov_primitive = report.primitive_s;
+                        rec.execution = Some(report);
+                        observer.on_event(&Event::Executed {
+                            report: &report,
+                            wall_s: secs(t),
+                        });
+                        // Line 23.
+                        let t = Instant::now();
+                        let mut sink = FrameSink {
+                            map: &mut self.map,
+                            fused: 0,
+                            rejected: 0,
+                        };
+                        let observed = self.executor.observe(&mut |f| sink.push(f));
+                        // Frames fused before a failure are in the map: count them.
+                        let (fused, rejected) = (sink.fused, sink.rejected);
+                        rec.frames = fused;
+                        rec.rejected_frames = rejected;
+                        match observed {
+                            Ok(robot_s) => {
+                                check_time("observe", "robot time", robot_s)?;
+                                rec.durations_s.observation = robot_s;
+                                observer.on_event(&Event::Observation {
+                                    frames: fused,
+                                    robot_s,
+                                    wall_s: secs(t),
+                                });
+                                Ok(())
+                            }
+                            Err(e) => Err(e),
+                        }
+                    }
+                    Err(e) => Err(e),
+                };
                 match result {
                     Ok(()) => {
                         // Line 24.
