@@ -669,3 +669,22 @@ fn run_report_round_trips_through_json() {
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert!(v["termination"]["reason"].is_string());
 }
+
+/// Regression: without serde_json's `float_roundtrip` a gain such as
+/// 11149.100958912955 came back one ulp off and the report was not equal
+/// to itself after a JSON round trip.
+#[test]
+fn report_gains_round_trip_exactly() {
+    let g = 11149.100958912955;
+    let gen = FakeGen::new(vec![batch(0..1)]);
+    let mut p = planner(
+        gen,
+        FakeEval::new(&[(0, g)]),
+        FakeExec::feasible([0]),
+        config(1),
+    );
+    let report = p.run(&mut ()).unwrap();
+    let back: RunReport = serde_json::from_str(&serde_json::to_string(&report).unwrap()).unwrap();
+    assert_eq!(back.iterations[0].best_gain, Some(g));
+    assert_eq!(back, report);
+}
