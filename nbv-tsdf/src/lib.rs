@@ -1,1 +1,72 @@
-//! placeholder
+//! # nbv-tsdf
+//!
+//! M3D of the paper (Section III): a truncated signed distance function
+//! (TSDF) volume that depth frames are fused into, with KinFu semantics
+//! (Section III-D): a voxel holds a TSDF value `f` and a weight `w`; it is
+//! *unknown* when `w = 0`, *occupied* when `w > 0` and `f < 0`, and *empty*
+//! otherwise. [`TsdfVolume`] implements [`nbv_core::VolumeMap`].
+//!
+//! What the crate provides:
+//!
+//! * integration ([`TsdfVolume::integrate`], module `integrate`): projective,
+//!   voxel-centric fusion as in KinFu and Open3D, with *full carving*: every
+//!   voxel between the camera and a measured surface becomes empty, not only
+//!   the truncation band, which is what makes unknown space visible to the
+//!   planner. Optional carving for pixels with no return
+//!   ([`TsdfConfig::carve_no_return`]). Parallel over blocks with rayon; the
+//!   result does not depend on the number of threads (each voxel is updated
+//!   by exactly one task per frame, in a fixed order).
+//! * ray casting ([`nbv_core::VolumeMap::cast`], module `cast`) with the three
+//!   stop rules of eq. (10) and block-level empty-space skipping, and depth
+//!   rendering of the fused surface with zero-crossing interpolation
+//!   ([`TsdfVolume::render_depth`]).
+//! * the derived maps of Section III-C and III-E (module `ground`): M2D, MU,
+//!   their frontier (eq. 7), M2D^e, the collision grid M'3D, and the number of
+//!   unknown voxels in a sphere (the Fig. 11 metric).
+//! * meshing by surface nets with an optional crop and a binary PLY writer
+//!   (module `mesh`).
+//!
+//! ## Memory layout
+//!
+//! The volume is a sparse set of dense blocks of 8 x 8 x 8 voxels
+//! ([`BLOCK_SIDE`]). A dense `u32` index over the block grid of the bounds
+//! maps each block coordinate to a slot in a vector of boxed blocks or to
+//! "not allocated"; a dense `u8` summary per block coordinate says whether the
+//! block holds unknown voxels and whether it holds occupied voxels (an
+//! unallocated block is all unknown). Unknown space therefore costs 5 bytes
+//! per 512 voxels; observed space costs 4 bytes per voxel: the TSDF value is
+//! stored as an `i16` fraction of the truncation distance (a resolution of
+//! `truncation / 32767`, about 1 micrometre at the default 3 cm) and the
+//! weight as a `u16` observation count. All arithmetic (fusion, marching,
+//! interpolation) is done in `f32`. The quantised value is the reason the
+//! paper's map (6 x 5 x 1.5 m at 1.1 cm, 34 M voxels) fits in about 140 MB
+//! even when all of it has been observed (8-byte `f32` pairs would need
+//! 290 MB), and the apartment (10 x 10 x 2.5 m, 188 M voxels) in about 250 MB
+//! when a third of it has been observed.
+//!
+//! The summary array is what `cast` reads first: a ray skips a whole block
+//! (8.8 cm at the default voxel size) when the block cannot stop it (no
+//! occupied voxel under [`nbv_core::StopRule::Occupied`]; all empty under
+//! `OccupiedOrUnknown`; no occupied voxel and either all empty or away from
+//! every sphere under `OccupiedOrUnknownInside`).
+//!
+//! ## Thread safety
+//!
+//! Every query (`state`, `cast`, `render_depth`, `ground_maps`,
+//! `collision_grid`, `unknown_in_sphere`, `mesh`) takes `&self` and may be
+//! called from many threads at once. `integrate` takes `&mut self`.
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
+
+mod cast;
+mod config;
+mod error;
+mod ground;
+mod integrate;
+mod mesh;
+mod render;
+mod volume;
+
+pub use config::TsdfConfig;
+pub use error::TsdfError;
+pub use mesh::{Crop, Mesh};
+pub use volume::{TsdfVolume, Voxel, BLOCK_SIDE};

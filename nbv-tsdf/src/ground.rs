@@ -1,0 +1,308 @@
+//! Derived maps of Section III-C and III-E: M2D, MU (and through
+//! [`GroundMaps::from_m2d_mu`] the frontier of eq. (7) and M2D^e), the
+//! collision grid M'3D, and the number of unknown voxels in a sphere
+//! (Fig. 11).
+//!
+//! A voxel belongs to a 2D cell (or a cell of M'3D) when its centre lies in
+//! the cell, and counts when its centre's z lies in `[z_min, z_max]`. Only
+//! voxels of the grid are considered; voxels whose centre lies in one of
+//! [`GroundMapParams::free_regions`] count as empty. The scans read the
+//! block summaries first: an unallocated block is all unknown and an
+//! all-empty block contributes nothing, so only mixed blocks are read voxel
+//! by voxel. Both maps are computed in parallel over rows of cells; the
+//! output is a pure function of the map (no reduction order issues).
+
+use crate::volume::{TsdfVolume, BLOCK_SHIFT, HAS_OCCUPIED, HAS_UNKNOWN, NO_BLOCK};
+use nbv_core::nalgebra::{Point2, Point3};
+use nbv_core::{FreeRegion, Grid2D, GroundMapParams, GroundMaps, MapError, VoxelGrid};
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// The most cells a derived map may have (guards against a tiny cell size).
+const MAX_CELLS: usize = 200_000_000;
+
+impl TsdfVolume {
+    /// Voxel index range along axis `a` whose centres lie in `[lo, hi)`
+    /// (world, metres), clipped to the grid.
+    fn voxel_range(&self, a: usize, lo: f64, hi: f64) -> Range<usize> {
+        let vs = self.cfg.voxel_size;
+        let first = ((lo - self.origin[a]) / vs - 0.5).ceil().max(0.0);
+        let end = ((hi - self.origin[a]) / vs - 0.5).ceil().max(0.0);
+        let n = self.dims[a] as f64;
+        (first.min(n) as usize)..(end.min(n) as usize)
+    }
+
+    /// Voxel range along z of the centres in the closed `[z_min, z_max]`.
+    fn z_range(&self, z_min: f64, z_max: f64) -> Range<usize> {
+        let vs = self.cfg.voxel_size;
+        let first = ((z_min - self.origin.z) / vs - 0.5).ceil().max(0.0);
+        let last = ((z_max - self.origin.z) / vs - 0.5).floor();
+        let n = self.dims[2] as f64;
+        if last < first {
+            return 0..0;
+        }
+        (first.min(n) as usize)..((last + 1.0).clamp(0.0, n) as usize)
+    }
+
+    /// Summary bits (`HAS_UNKNOWN`, `HAS_OCCUPIED`) of the voxels in a box of
+    /// voxel ranges, with free regions counted as empty. Stops early once
+    /// every bit of `enough` is set.
+    fn scan(
+        &self,
+        xr: &Range<usize>,
+        yr: &Range<usize>,
+        zr: &Range<usize>,
+        regions: &[FreeRegion],
+        enough: u8,
+    ) -> u8 {
+        // `enough == 0` means: stop at the first bit set.
+        let done = |f: u8| {
+            if enough == 0 {
+                f != 0
+            } else {
+                f & enough == enough
+            }
+        };
+        let mut flags = 0u8;
+        if xr.is_empty() || yr.is_empty() || zr.is_empty() {
+            return 0;
+        }
+        let vs = self.cfg.voxel_size;
+        let bx = (xr.start >> BLOCK_SHIFT)..=((xr.end - 1) >> BLOCK_SHIFT);
+        let by = (yr.start >> BLOCK_SHIFT)..=((yr.end - 1) >> BLOCK_SHIFT);
+        let bz = (zr.start >> BLOCK_SHIFT)..=((zr.end - 1) >> BLOCK_SHIFT);
+        for bk in bz {
+            for bj in by.clone() {
+                for bi in bx.clone() {
+                    let b = self.block_linear(bi, bj, bk);
+                    let s = self.summary[b];
+                    // The part of the scan box inside this block.
+                    let sub = |r: &Range<usize>, bb: usize| {
+                        let lo = (bb << BLOCK_SHIFT).max(r.start);
+                        let hi = ((bb + 1) << BLOCK_SHIFT).min(r.end);
+                        lo..hi
+                    };
+                    let (sx, sy, sz) = (sub(xr, bi), sub(yr, bj), sub(zr, bk));
+                    let in_region = !regions.is_empty() && {
+                        let lo =
+                            self.voxel_center(sx.start as i64, sy.start as i64, sz.start as i64);
+                        let hi = self.voxel_center(
+                            sx.end as i64 - 1,
+                            sy.end as i64 - 1,
+                            sz.end as i64 - 1,
+                        );
+                        regions.iter().any(|r| region_meets_box(r, &lo, &hi))
+                    };
+                    if !in_region {
+                        if s == 0 || (s | flags) == flags {
+                            continue;
+                        }
+                        if self.index[b] == NO_BLOCK {
+                            flags |= HAS_UNKNOWN;
+                            if done(flags) {
+                                return flags;
+                            }
+                            continue;
+                        }
+                    }
+                    let slot = self.index[b];
+                    for k in sz.clone() {
+                        for j in sy.clone() {
+                            for i in sx.clone() {
+                                if in_region {
+                                    let c = Point3::new(
+                                        self.origin.x + (i as f64 + 0.5) * vs,
+                                        self.origin.y + (j as f64 + 0.5) * vs,
+                                        self.origin.z + (k as f64 + 0.5) * vs,
+                                    );
+                                    if regions.iter().any(|r| r.contains(&c)) {
+                                        continue;
+                                    }
+                                }
+                                let v = if slot == NO_BLOCK {
+                                    Default::default()
+                                } else {
+                                    self.voxel_in_grid(i, j, k)
+                                };
+                                if v.weight == 0 {
+                                    flags |= HAS_UNKNOWN;
+                                } else if v.tsdf < 0 {
+                                    flags |= HAS_OCCUPIED;
+                                }
+                                if done(flags) {
+                                    return flags;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        flags
+    }
+
+    fn check_params(&self, p: &GroundMapParams) -> Result<(), MapError> {
+        p.validate()
+            .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
+        for r in &p.free_regions {
+            let ok = match r {
+                FreeRegion::Cylinder {
+                    center,
+                    radius,
+                    z_min,
+                    z_max,
+                } => {
+                    center.x.is_finite()
+                        && center.y.is_finite()
+                        && radius.is_finite()
+                        && z_min.is_finite()
+                        && z_max.is_finite()
+                }
+                FreeRegion::Box(b) => b.min.iter().chain(b.max.iter()).all(|v| v.is_finite()),
+            };
+            if !ok {
+                return Err(MapError::InvalidParameter(format!(
+                    "free region {r:?} has a non-finite coordinate"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Cell counts of the 2D grid over the map's xy extent at cell `cell`.
+    fn plane_dims(&self, cell: f64) -> Result<(usize, usize), MapError> {
+        let e = self.grid_bounds().extent();
+        let w = (e.x / cell - 1e-9).ceil().max(1.0);
+        let h = (e.y / cell - 1e-9).ceil().max(1.0);
+        if w * h > MAX_CELLS as f64 {
+            return Err(MapError::Memory(format!(
+                "a ground map of {w} x {h} cells at cell size {cell} m is too large"
+            )));
+        }
+        Ok((w as usize, h as usize))
+    }
+
+    pub(crate) fn ground_maps_impl(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError> {
+        self.check_params(p)?;
+        let (w, h) = self.plane_dims(p.cell)?;
+        let o = Point2::new(self.origin.x, self.origin.y);
+        let zr = self.z_range(p.z_min, p.z_max);
+        let xr: Vec<Range<usize>> = (0..w)
+            .map(|i| {
+                let x0 = o.x + i as f64 * p.cell;
+                self.voxel_range(0, x0, x0 + p.cell)
+            })
+            .collect();
+        let mut flags = vec![0u8; w * h];
+        flags.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+            let y0 = o.y + j as f64 * p.cell;
+            let yr = self.voxel_range(1, y0, y0 + p.cell);
+            for (i, f) in row.iter_mut().enumerate() {
+                *f = self.scan(
+                    &xr[i],
+                    &yr,
+                    &zr,
+                    &p.free_regions,
+                    HAS_UNKNOWN | HAS_OCCUPIED,
+                );
+            }
+        });
+        let m2d = Grid2D {
+            origin: o,
+            cell: p.cell,
+            width: w,
+            height: h,
+            data: flags.iter().map(|&f| f != 0).collect(),
+        };
+        let mu = Grid2D {
+            origin: o,
+            cell: p.cell,
+            width: w,
+            height: h,
+            data: flags.iter().map(|&f| f == HAS_UNKNOWN).collect(),
+        };
+        Ok(GroundMaps::from_m2d_mu(m2d, mu, p.dilation))
+    }
+
+    pub(crate) fn collision_grid_impl(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError> {
+        self.check_params(p)?;
+        let (w, h) = self.plane_dims(p.cell)?;
+        let nz = ((p.z_max - p.z_min) / p.cell - 1e-9).ceil().max(1.0) as usize;
+        if w * h * nz > MAX_CELLS {
+            return Err(MapError::Memory(format!(
+                "a collision grid of {w} x {h} x {nz} cells is too large"
+            )));
+        }
+        let origin = Point3::new(self.origin.x, self.origin.y, p.z_min);
+        let mut grid = VoxelGrid::new(origin, p.cell, [w, h, nz])
+            .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
+        let xr: Vec<Range<usize>> = (0..w)
+            .map(|i| {
+                let x0 = origin.x + i as f64 * p.cell;
+                self.voxel_range(0, x0, x0 + p.cell)
+            })
+            .collect();
+        let zall = self.z_range(p.z_min, p.z_max);
+        grid.data
+            .par_chunks_mut(w)
+            .enumerate()
+            .for_each(|(row, out)| {
+                let (j, k) = (row % h, row / h);
+                let y0 = origin.y + j as f64 * p.cell;
+                let yr = self.voxel_range(1, y0, y0 + p.cell);
+                let z0 = p.z_min + k as f64 * p.cell;
+                let zc = self.voxel_range(2, z0, z0 + p.cell);
+                let zr = zc.start.max(zall.start)..zc.end.min(zall.end);
+                for (i, c) in out.iter_mut().enumerate() {
+                    *c = self.scan(&xr[i], &yr, &zr, &p.free_regions, 0) != 0;
+                }
+            });
+        Ok(grid)
+    }
+
+    pub(crate) fn unknown_in_sphere_impl(&self, center: Point3<f64>, radius: f64) -> usize {
+        if !(center.iter().all(|v| v.is_finite()) && radius.is_finite() && radius > 0.0) {
+            return 0;
+        }
+        let xr = self.voxel_range(0, center.x - radius, center.x + radius + 1e-12);
+        let yr = self.voxel_range(1, center.y - radius, center.y + radius + 1e-12);
+        let zr = self.voxel_range(2, center.z - radius, center.z + radius + 1e-12);
+        let r2 = radius * radius;
+        zr.into_par_iter()
+            .map(|k| {
+                let mut n = 0usize;
+                for j in yr.clone() {
+                    for i in xr.clone() {
+                        let c = self.voxel_center(i as i64, j as i64, k as i64);
+                        if (c - center).norm_squared() < r2
+                            && self.voxel_in_grid(i, j, k).weight == 0
+                        {
+                            n += 1;
+                        }
+                    }
+                }
+                n
+            })
+            .sum()
+    }
+}
+
+/// Whether a free region may contain a point of the box `[lo, hi]`.
+fn region_meets_box(r: &FreeRegion, lo: &Point3<f64>, hi: &Point3<f64>) -> bool {
+    match r {
+        FreeRegion::Box(b) => (0..3).all(|a| b.min[a] <= hi[a] && b.max[a] >= lo[a]),
+        FreeRegion::Cylinder {
+            center,
+            radius,
+            z_min,
+            z_max,
+        } => {
+            if *z_min > hi.z || *z_max < lo.z {
+                return false;
+            }
+            let dx = (lo.x - center.x).max(0.0).max(center.x - hi.x);
+            let dy = (lo.y - center.y).max(0.0).max(center.y - hi.y);
+            dx * dx + dy * dy <= radius * radius
+        }
+    }
+}

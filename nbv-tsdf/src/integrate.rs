@@ -1,0 +1,430 @@
+//! Depth fusion (Section III, KinFu): projective, voxel-centric TSDF update
+//! with full free-space carving.
+//!
+//! For a frame with camera pose `W_T_C`, every voxel whose centre projects to
+//! a pixel with z-depth `d` and lies at camera depth `z` gets the
+//! observation `sdf = d - z` (the projective distance, as in KinFu and
+//! Open3D). Voxels with `sdf < -truncation` (behind the surface) are left
+//! alone, so the inside of objects stays unknown; every other voxel gets
+//! `f_obs = min(sdf / truncation, 1)` and the running average
+//! `f <- (f w + f_obs) / (w + 1)`, `w <- min(w + 1, max_weight)`.
+//!
+//! Which voxels are visited: the frame is cut into 16 x 16 pixel tiles with
+//! their minimum and maximum depth; each block of the map inside the view
+//! frustum is projected (through its bounding sphere) onto the tiles, and it
+//! is updated when it can hold a voxel that some pixel carves (full carving:
+//! the block starts before the deepest depth of its tiles plus the
+//! truncation) or, in band mode, when it overlaps the truncation band of its
+//! tiles. Blocks are allocated in ascending index order and updated in
+//! parallel, one rayon task per block, so the result is the same for any
+//! number of threads. A block that was allocated for the frame but received
+//! no observation is freed again.
+
+use crate::volume::{
+    summarize, voxel_linear, Block, TsdfVolume, Voxel, BLOCK_SIDE, BLOCK_VOXELS, NO_BLOCK,
+    TSDF_SCALE,
+};
+use nbv_core::geom::isometry_is_finite;
+use nbv_core::nalgebra::{Matrix3, Point3, Vector3};
+use nbv_core::{DepthFrame, IntegrationStats, MapError};
+use rayon::prelude::*;
+
+/// Side of a depth tile used to cull blocks, pixels.
+const TILE: usize = 16;
+
+/// Per-frame scratch of the integrator (reused between frames).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct IntegrateScratch {
+    /// Effective depth: `> 0` surface z-depth, `< 0` carve-only up to `-value`, `0` nothing.
+    depth: Vec<f32>,
+    /// Per pixel: 1 when the surface pixel lies on a depth discontinuity
+    /// (a 4-neighbour without a surface or deeper/shallower by more than the
+    /// truncation); such pixels carve but write no negative values.
+    edge: Vec<u8>,
+    /// Per tile: (min surface depth, max surface depth, max effective depth).
+    tiles: Vec<[f32; 3]>,
+    /// Linear indices of the blocks to update this frame, ascending.
+    touched: Vec<usize>,
+    /// Slot -> block linear index if touched this frame, else `NO_BLOCK`.
+    slot_mark: Vec<u32>,
+}
+
+/// What the per-block kernel needs (all `f32`, camera frame).
+#[derive(Clone, Copy)]
+struct Kernel<'a> {
+    depth: &'a [f32],
+    edge: &'a [u8],
+    width: usize,
+    height: usize,
+    fx: f32,
+    fy: f32,
+    cx: f32,
+    cy: f32,
+    trunc: f32,
+    max_weight: u16,
+    /// Camera-frame offset of one voxel step along grid x, y, z.
+    step: [Vector3<f32>; 3],
+}
+
+impl TsdfVolume {
+    pub(crate) fn integrate_frame(
+        &mut self,
+        frame: &DepthFrame,
+    ) -> Result<IntegrationStats, MapError> {
+        if !isometry_is_finite(&frame.pose) {
+            return Err(MapError::NonFinitePose);
+        }
+        frame.validate()?;
+        let intr = &frame.intrinsics;
+        let (w, h) = (intr.width, intr.height);
+        let mut scratch = std::mem::take(&mut self.scratch);
+
+        // Effective depth image.
+        let carve = if self.cfg.carve_free_space {
+            self.cfg.carve_no_return.map(|r| -(r as f32))
+        } else {
+            None
+        };
+        let (min_r, max_r) = (intr.min_range as f32, intr.max_range as f32);
+        scratch.depth.clear();
+        let mut valid = 0usize;
+        scratch.depth.extend(frame.image.data.iter().map(|&d| {
+            if d.is_finite() && d > 0.0 && d <= max_r {
+                if d >= min_r {
+                    valid += 1;
+                    d
+                } else {
+                    0.0
+                }
+            } else {
+                carve.unwrap_or(0.0)
+            }
+        }));
+        if valid == 0 && carve.is_none() {
+            self.scratch = scratch;
+            return Ok(IntegrationStats::default());
+        }
+        let trunc = self.cfg.truncation as f32;
+        mark_edges(&scratch.depth, w, h, trunc, &mut scratch.edge);
+
+        // Depth tiles.
+        let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));
+        scratch.tiles.clear();
+        scratch.tiles.resize(
+            tw * th,
+            [f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY],
+        );
+        let mut far = 0.0f32;
+        for v in 0..h {
+            let row = &scratch.depth[v * w..(v + 1) * w];
+            for (u, &d) in row.iter().enumerate() {
+                if d == 0.0 {
+                    continue;
+                }
+                let t = &mut scratch.tiles[(v / TILE) * tw + u / TILE];
+                if d > 0.0 {
+                    t[0] = t[0].min(d);
+                    t[1] = t[1].max(d);
+                }
+                t[2] = t[2].max(d.abs());
+                far = far.max(d.abs());
+            }
+        }
+
+        // Camera: world -> camera.
+        let cam = frame.pose.inverse();
+        let r_cw: Matrix3<f64> = cam.rotation.to_rotation_matrix().into_inner();
+        let t_cw = cam.translation.vector;
+        let vs = self.cfg.voxel_size;
+        let band = !self.cfg.carve_free_space;
+
+        // Candidate block range: the frustum's box, grown by one block.
+        let zf = far as f64 + self.cfg.truncation;
+        let mut lo = frame.pose.translation.vector;
+        let mut hi = lo;
+        for (u, v) in [
+            (-0.5, -0.5),
+            (w as f64 - 0.5, -0.5),
+            (-0.5, h as f64 - 0.5),
+            (w as f64 - 0.5, h as f64 - 0.5),
+        ] {
+            let pc = Point3::new(
+                (u - intr.cx) / intr.fx * zf,
+                (v - intr.cy) / intr.fy * zf,
+                zf,
+            );
+            let pw = frame.pose * pc;
+            lo = lo.inf(&pw.coords);
+            hi = hi.sup(&pw.coords);
+        }
+        let bsize = vs * BLOCK_SIDE as f64;
+        let mut brange = [(0usize, 0usize); 3];
+        for a in 0..3 {
+            let b0 = ((lo[a] - self.origin[a]) / bsize - 1.0).floor();
+            let b1 = ((hi[a] - self.origin[a]) / bsize + 1.0).floor();
+            let n = self.bdims[a] as f64;
+            if b1 < 0.0 || b0 >= n {
+                self.scratch = scratch;
+                return Ok(IntegrationStats {
+                    valid_pixels: valid,
+                    updated_voxels: 0,
+                });
+            }
+            brange[a] = (b0.max(0.0) as usize, (b1.min(n - 1.0)) as usize);
+        }
+
+        // Block culling against the tiles (parallel over z slabs, ordered).
+        let radius = (3.0f64).sqrt() * 0.5 * bsize;
+        let half = 0.5 * bsize;
+        let tiles = &scratch.tiles;
+        let (fx, fy, cx, cy) = (intr.fx, intr.fy, intr.cx, intr.cy);
+        let origin = self.origin;
+        let bdims = self.bdims;
+        let cull = |bk: usize| -> Vec<usize> {
+            let mut out = Vec::new();
+            for bj in brange[1].0..=brange[1].1 {
+                for bi in brange[0].0..=brange[0].1 {
+                    let cw = origin
+                        + Vector3::new(
+                            bi as f64 * bsize + half,
+                            bj as f64 * bsize + half,
+                            bk as f64 * bsize + half,
+                        );
+                    let c = r_cw * cw + t_cw;
+                    let (zmin, zmax) = (c.z - radius, c.z + radius);
+                    if zmax <= 0.0 {
+                        continue;
+                    }
+                    let (u0, u1, v0, v1) = if zmin > 1e-3 {
+                        let us = [
+                            (c.x - radius) / zmin,
+                            (c.x - radius) / zmax,
+                            (c.x + radius) / zmin,
+                            (c.x + radius) / zmax,
+                        ];
+                        let vv = [
+                            (c.y - radius) / zmin,
+                            (c.y - radius) / zmax,
+                            (c.y + radius) / zmin,
+                            (c.y + radius) / zmax,
+                        ];
+                        let mn = |a: [f64; 4]| a.iter().copied().fold(f64::INFINITY, f64::min);
+                        let mx = |a: [f64; 4]| a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                        (
+                            fx * mn(us) + cx,
+                            fx * mx(us) + cx,
+                            fy * mn(vv) + cy,
+                            fy * mx(vv) + cy,
+                        )
+                    } else {
+                        (-1.0, w as f64, -1.0, h as f64)
+                    };
+                    let ui0 = (u0 + 0.5).floor().max(0.0);
+                    let ui1 = (u1 + 0.5).floor().min(w as f64 - 1.0);
+                    let vi0 = (v0 + 0.5).floor().max(0.0);
+                    let vi1 = (v1 + 0.5).floor().min(h as f64 - 1.0);
+                    if ui0 > ui1 || vi0 > vi1 {
+                        continue;
+                    }
+                    let (tx0, tx1) = (ui0 as usize / TILE, ui1 as usize / TILE);
+                    let (ty0, ty1) = (vi0 as usize / TILE, vi1 as usize / TILE);
+                    let mut agg = [f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+                    for ty in ty0..=ty1 {
+                        for t in &tiles[ty * tw + tx0..=ty * tw + tx1] {
+                            agg[0] = agg[0].min(t[0]);
+                            agg[1] = agg[1].max(t[1]);
+                            agg[2] = agg[2].max(t[2]);
+                        }
+                    }
+                    let tr = trunc as f64;
+                    let hit = if band {
+                        agg[1] as f64 >= zmin - tr && (agg[0] as f64) <= zmax + tr
+                    } else {
+                        agg[2] > 0.0 && zmin <= agg[2] as f64 + tr
+                    };
+                    if hit {
+                        out.push((bk * bdims[1] + bj) * bdims[0] + bi);
+                    }
+                }
+            }
+            out
+        };
+        let slabs: Vec<Vec<usize>> = (brange[2].0..=brange[2].1)
+            .into_par_iter()
+            .map(cull)
+            .collect();
+        scratch.touched.clear();
+        for s in slabs {
+            scratch.touched.extend(s);
+        }
+
+        // Allocate in ascending order.
+        let first_new = self.blocks.len();
+        for &b in &scratch.touched {
+            if self.index[b] == NO_BLOCK {
+                self.index[b] = self.blocks.len() as u32;
+                self.blocks.push(Box::new([Voxel::default(); BLOCK_VOXELS]));
+                self.block_coord.push(b as u32);
+            }
+        }
+        scratch.slot_mark.clear();
+        scratch.slot_mark.resize(self.blocks.len(), NO_BLOCK);
+        for &b in &scratch.touched {
+            scratch.slot_mark[self.index[b] as usize] = b as u32;
+        }
+
+        // Parallel update, one task per block.
+        let rf = r_cw.cast::<f32>();
+        let kernel = Kernel {
+            depth: &scratch.depth,
+            edge: &scratch.edge,
+            width: w,
+            height: h,
+            fx: fx as f32,
+            fy: fy as f32,
+            cx: cx as f32,
+            cy: cy as f32,
+            trunc,
+            max_weight: self.cfg.max_weight.round() as u16,
+            step: [
+                rf.column(0) * vs as f32,
+                rf.column(1) * vs as f32,
+                rf.column(2) * vs as f32,
+            ],
+        };
+        let dims = self.dims;
+        let marks = &scratch.slot_mark;
+        let results: Vec<(u32, u8, u32)> = self
+            .blocks
+            .par_iter_mut()
+            .enumerate()
+            .filter_map(|(slot, block)| {
+                let b = marks[slot];
+                if b == NO_BLOCK {
+                    return None;
+                }
+                let bu = b as usize;
+                let bc = [
+                    bu % bdims[0],
+                    (bu / bdims[0]) % bdims[1],
+                    bu / (bdims[0] * bdims[1]),
+                ];
+                let ext = [
+                    (dims[0] - bc[0] * BLOCK_SIDE).min(BLOCK_SIDE),
+                    (dims[1] - bc[1] * BLOCK_SIDE).min(BLOCK_SIDE),
+                    (dims[2] - bc[2] * BLOCK_SIDE).min(BLOCK_SIDE),
+                ];
+                // Camera-frame centre of the block's voxel (0, 0, 0).
+                let p0w = origin
+                    + Vector3::new(
+                        (bc[0] * BLOCK_SIDE) as f64 + 0.5,
+                        (bc[1] * BLOCK_SIDE) as f64 + 0.5,
+                        (bc[2] * BLOCK_SIDE) as f64 + 0.5,
+                    ) * vs;
+                let base = (r_cw * p0w + t_cw).cast::<f32>();
+                let n = update_block(block, &kernel, base, ext);
+                Some((b, summarize(block, ext), n))
+            })
+            .collect();
+        let mut updated = 0usize;
+        for &(b, s, n) in &results {
+            self.summary[b as usize] = s;
+            updated += n as usize;
+        }
+
+        // Free the blocks allocated for this frame that stayed unknown.
+        if self.blocks.len() > first_new {
+            let mut keep = first_new;
+            for slot in first_new..self.blocks.len() {
+                let b = self.block_coord[slot] as usize;
+                if self.blocks[slot].iter().any(|v| v.weight > 0) {
+                    self.blocks.swap(keep, slot);
+                    self.block_coord.swap(keep, slot);
+                    self.index[b] = keep as u32;
+                    keep += 1;
+                } else {
+                    self.index[b] = NO_BLOCK;
+                    self.summary[b] = crate::volume::HAS_UNKNOWN;
+                }
+            }
+            self.blocks.truncate(keep);
+            self.block_coord.truncate(keep);
+        }
+
+        self.scratch = scratch;
+        Ok(IntegrationStats {
+            valid_pixels: valid,
+            updated_voxels: updated,
+        })
+    }
+}
+
+/// Marks the surface pixels on depth discontinuities (see `IntegrateScratch::edge`).
+fn mark_edges(depth: &[f32], w: usize, h: usize, trunc: f32, edge: &mut Vec<u8>) {
+    edge.clear();
+    edge.resize(w * h, 0);
+    edge.par_chunks_mut(w).enumerate().for_each(|(v, row)| {
+        for (u, e) in row.iter_mut().enumerate() {
+            let d = depth[v * w + u];
+            if d <= 0.0 {
+                continue;
+            }
+            let jump = |n: f32| n <= 0.0 || (n - d).abs() > trunc;
+            *e = ((u > 0 && jump(depth[v * w + u - 1]))
+                || (u + 1 < w && jump(depth[v * w + u + 1]))
+                || (v > 0 && jump(depth[(v - 1) * w + u]))
+                || (v + 1 < h && jump(depth[(v + 1) * w + u]))) as u8;
+        }
+    });
+}
+
+/// Updates one block; returns the number of voxels that changed.
+fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usize; 3]) -> u32 {
+    let mut changed = 0u32;
+    let inv_trunc = 1.0 / k.trunc;
+    let (wf, hf) = (k.width as f32, k.height as f32);
+    for z in 0..ext[2] {
+        for y in 0..ext[1] {
+            let row = base + k.step[1] * y as f32 + k.step[2] * z as f32;
+            let start = voxel_linear(0, y, z);
+            for (x, vox) in block[start..start + ext[0]].iter_mut().enumerate() {
+                let p = row + k.step[0] * x as f32;
+                if p.z <= 1e-4 {
+                    continue;
+                }
+                let inv = 1.0 / p.z;
+                let u = (k.fx * p.x * inv + k.cx + 0.5).floor();
+                let v = (k.fy * p.y * inv + k.cy + 0.5).floor();
+                if !(u >= 0.0 && v >= 0.0 && u < wf && v < hf) {
+                    continue;
+                }
+                let pix = v as usize * k.width + u as usize;
+                let d = k.depth[pix];
+                let obs = if d > 0.0 {
+                    let sdf = d - p.z;
+                    if sdf < -k.trunc || (sdf < 0.0 && k.edge[pix] != 0) {
+                        continue;
+                    }
+                    (sdf * inv_trunc).min(1.0)
+                } else if d < 0.0 {
+                    if p.z >= -d {
+                        continue;
+                    }
+                    1.0
+                } else {
+                    continue;
+                };
+                let w0 = vox.weight as f32;
+                let f = (vox.tsdf as f32 * (1.0 / TSDF_SCALE) * w0 + obs) / (w0 + 1.0);
+                let q = (f * TSDF_SCALE).round().clamp(-TSDF_SCALE, TSDF_SCALE) as i16;
+                let nw = vox.weight.saturating_add(1).min(k.max_weight);
+                if q != vox.tsdf || nw != vox.weight {
+                    changed += 1;
+                }
+                vox.tsdf = q;
+                vox.weight = nw;
+            }
+        }
+    }
+    changed
+}

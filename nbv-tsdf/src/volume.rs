@@ -1,0 +1,373 @@
+//! The sparse block volume: layout, voxel access and the `VolumeMap` impl.
+//!
+//! See the crate docs for the layout and why it was chosen.
+
+use crate::config::TsdfConfig;
+use crate::error::TsdfError;
+use nbv_core::nalgebra::{Point3, Vector3};
+use nbv_core::{
+    Aabb, DepthFrame, GroundMapParams, GroundMaps, IntegrationStats, MapError, Ray, RayHit,
+    StopRule, VolumeMap, VoxelGrid, VoxelState,
+};
+
+/// Voxels along each edge of a block (8; a block is 8 x 8 x 8 voxels).
+pub const BLOCK_SIDE: usize = 8;
+pub(crate) const BLOCK_SHIFT: usize = 3;
+pub(crate) const BLOCK_MASK: usize = BLOCK_SIDE - 1;
+/// Voxels per block.
+pub(crate) const BLOCK_VOXELS: usize = BLOCK_SIDE * BLOCK_SIDE * BLOCK_SIDE;
+/// Index value of an unallocated block.
+pub(crate) const NO_BLOCK: u32 = u32::MAX;
+/// Summary bit: the block holds at least one unknown voxel (inside the grid).
+pub(crate) const HAS_UNKNOWN: u8 = 1;
+/// Summary bit: the block holds at least one occupied voxel.
+pub(crate) const HAS_OCCUPIED: u8 = 2;
+/// Scale of the quantised TSDF value: `f = q / TSDF_SCALE`, `f` in `[-1, 1]`.
+pub(crate) const TSDF_SCALE: f32 = 32767.0;
+
+/// One voxel: the TSDF value as a fraction of the truncation distance,
+/// quantised to `i16` (`f = tsdf / 32767`, in `[-1, 1]`), and the weight
+/// (number of observations, capped at [`TsdfConfig::max_weight`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(C)]
+pub struct Voxel {
+    /// Quantised TSDF value, `f * 32767`.
+    pub tsdf: i16,
+    /// Weight; 0 = unknown.
+    pub weight: u16,
+}
+
+impl Voxel {
+    /// The TSDF value as a fraction of the truncation distance, `[-1, 1]`.
+    #[inline]
+    pub fn value(&self) -> f32 {
+        self.tsdf as f32 * (1.0 / TSDF_SCALE)
+    }
+
+    /// KinFu state of the voxel.
+    #[inline]
+    pub fn state(&self) -> VoxelState {
+        if self.weight == 0 {
+            VoxelState::Unknown
+        } else if self.tsdf < 0 {
+            VoxelState::Occupied
+        } else {
+            VoxelState::Empty
+        }
+    }
+}
+
+/// A dense block of voxels, `voxels[(z * 8 + y) * 8 + x]`.
+pub(crate) type Block = [Voxel; BLOCK_VOXELS];
+
+/// A TSDF volume with KinFu semantics over a box: a sparse set of dense
+/// 8 x 8 x 8 voxel blocks (see the crate docs). Implements
+/// [`nbv_core::VolumeMap`].
+#[derive(Debug, Clone)]
+pub struct TsdfVolume {
+    pub(crate) cfg: TsdfConfig,
+    /// World coordinates of the grid's lower corner (= `cfg.bounds.min`).
+    pub(crate) origin: Vector3<f64>,
+    /// Voxels along x, y, z.
+    pub(crate) dims: [usize; 3],
+    /// Blocks along x, y, z.
+    pub(crate) bdims: [usize; 3],
+    /// Block coordinate -> slot in `blocks`, or `NO_BLOCK`.
+    pub(crate) index: Vec<u32>,
+    /// Block coordinate -> `HAS_UNKNOWN | HAS_OCCUPIED` bits.
+    pub(crate) summary: Vec<u8>,
+    /// Allocated blocks.
+    pub(crate) blocks: Vec<Box<Block>>,
+    /// Block coordinate (linear) of each slot.
+    pub(crate) block_coord: Vec<u32>,
+    /// Integration scratch, reused between frames.
+    pub(crate) scratch: crate::integrate::IntegrateScratch,
+}
+
+impl TsdfVolume {
+    /// An empty (all unknown) volume. Errors on an invalid configuration.
+    pub fn new(cfg: TsdfConfig) -> Result<Self, TsdfError> {
+        cfg.validate()?;
+        let e = cfg.bounds.extent();
+        let mut dims = [0usize; 3];
+        let mut bdims = [0usize; 3];
+        let mut voxels: u128 = 1;
+        let mut nblocks: u128 = 1;
+        for a in 0..3 {
+            let n = (e[a] / cfg.voxel_size - 1e-9).ceil().max(1.0);
+            if n > 1e9 {
+                return Err(TsdfError::TooLarge {
+                    voxels: u128::MAX,
+                    blocks: u128::MAX,
+                    max_blocks: MAX_BLOCKS,
+                });
+            }
+            dims[a] = n as usize;
+            bdims[a] = dims[a].div_ceil(BLOCK_SIDE);
+            voxels *= dims[a] as u128;
+            nblocks *= bdims[a] as u128;
+        }
+        if nblocks > MAX_BLOCKS {
+            return Err(TsdfError::TooLarge {
+                voxels,
+                blocks: nblocks,
+                max_blocks: MAX_BLOCKS,
+            });
+        }
+        let n = nblocks as usize;
+        Ok(Self {
+            origin: cfg.bounds.min.coords,
+            cfg,
+            dims,
+            bdims,
+            index: vec![NO_BLOCK; n],
+            summary: vec![HAS_UNKNOWN; n],
+            blocks: Vec::new(),
+            block_coord: Vec::new(),
+            scratch: Default::default(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TsdfConfig {
+        &self.cfg
+    }
+
+    /// Voxels along x, y and z.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
+    /// Number of allocated blocks.
+    pub fn allocated_blocks(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// Bytes used by the volume: the block index and summary, the allocated
+    /// blocks and their bookkeeping.
+    pub fn memory_bytes(&self) -> usize {
+        std::mem::size_of::<Self>()
+            + self.index.capacity() * 4
+            + self.summary.capacity()
+            + self.blocks.capacity() * std::mem::size_of::<Box<Block>>()
+            + self.blocks.len() * std::mem::size_of::<Block>()
+            + self.block_coord.capacity() * 4
+    }
+
+    /// Number of observed voxels (`w > 0`).
+    pub fn observed_voxels(&self) -> usize {
+        self.blocks
+            .iter()
+            .map(|b| b.iter().filter(|v| v.weight > 0).count())
+            .sum()
+    }
+
+    /// Number of occupied voxels (`w > 0`, `f < 0`).
+    pub fn occupied_voxels(&self) -> usize {
+        self.blocks
+            .iter()
+            .map(|b| b.iter().filter(|v| v.weight > 0 && v.tsdf < 0).count())
+            .sum()
+    }
+
+    /// The voxel at integer grid coordinates, `None` outside the grid.
+    /// An unallocated block reads as the default (unknown) voxel.
+    #[inline]
+    pub fn voxel(&self, i: i64, j: i64, k: i64) -> Option<Voxel> {
+        if i < 0
+            || j < 0
+            || k < 0
+            || i as usize >= self.dims[0]
+            || j as usize >= self.dims[1]
+            || k as usize >= self.dims[2]
+        {
+            return None;
+        }
+        Some(self.voxel_in_grid(i as usize, j as usize, k as usize))
+    }
+
+    /// The voxel at in-grid coordinates (caller checks the range).
+    #[inline]
+    pub(crate) fn voxel_in_grid(&self, i: usize, j: usize, k: usize) -> Voxel {
+        let b = self.block_linear(i >> BLOCK_SHIFT, j >> BLOCK_SHIFT, k >> BLOCK_SHIFT);
+        let slot = self.index[b];
+        if slot == NO_BLOCK {
+            return Voxel::default();
+        }
+        self.blocks[slot as usize][voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK)]
+    }
+
+    /// Integer grid coordinates of the voxel containing `p` (may be outside
+    /// the grid; `None` for NaN or absurdly far points).
+    #[inline]
+    pub fn voxel_of(&self, p: &Point3<f64>) -> Option<[i64; 3]> {
+        let mut c = [0i64; 3];
+        for a in 0..3 {
+            let f = ((p[a] - self.origin[a]) / self.cfg.voxel_size).floor();
+            if !f.is_finite() || f.abs() > 1e15 {
+                return None;
+            }
+            c[a] = f as i64;
+        }
+        Some(c)
+    }
+
+    /// World coordinates of the centre of voxel `(i, j, k)`, metres.
+    #[inline]
+    pub fn voxel_center(&self, i: i64, j: i64, k: i64) -> Point3<f64> {
+        let vs = self.cfg.voxel_size;
+        Point3::new(
+            self.origin.x + (i as f64 + 0.5) * vs,
+            self.origin.y + (j as f64 + 0.5) * vs,
+            self.origin.z + (k as f64 + 0.5) * vs,
+        )
+    }
+
+    /// The TSDF value (metres, truncated) and weight of the voxel containing
+    /// `p`; `None` outside the grid or unknown.
+    pub fn tsdf_at(&self, p: &Point3<f64>) -> Option<(f64, f32)> {
+        let c = self.voxel_of(p)?;
+        let v = self.voxel(c[0], c[1], c[2])?;
+        (v.weight > 0).then(|| (v.value() as f64 * self.cfg.truncation, v.weight as f32))
+    }
+
+    #[inline]
+    pub(crate) fn block_linear(&self, bi: usize, bj: usize, bk: usize) -> usize {
+        (bk * self.bdims[1] + bj) * self.bdims[0] + bi
+    }
+
+    /// Block coordinates of a linear block index.
+    #[inline]
+    pub(crate) fn block_coords(&self, b: usize) -> [usize; 3] {
+        let bi = b % self.bdims[0];
+        let r = b / self.bdims[0];
+        [bi, r % self.bdims[1], r / self.bdims[1]]
+    }
+
+    /// Voxel extent of block `bc` inside the grid along each axis (1..=8).
+    #[inline]
+    pub(crate) fn block_extent(&self, bc: [usize; 3]) -> [usize; 3] {
+        [
+            (self.dims[0] - bc[0] * BLOCK_SIDE).min(BLOCK_SIDE),
+            (self.dims[1] - bc[1] * BLOCK_SIDE).min(BLOCK_SIDE),
+            (self.dims[2] - bc[2] * BLOCK_SIDE).min(BLOCK_SIDE),
+        ]
+    }
+
+    /// Sets one voxel (for synthetic maps and tests), allocating its block
+    /// and updating the block summary. Returns `false` (and changes nothing)
+    /// outside the grid.
+    pub fn set_voxel(&mut self, i: usize, j: usize, k: usize, v: Voxel) -> bool {
+        if i >= self.dims[0] || j >= self.dims[1] || k >= self.dims[2] {
+            return false;
+        }
+        let bc = [i >> BLOCK_SHIFT, j >> BLOCK_SHIFT, k >> BLOCK_SHIFT];
+        let b = self.block_linear(bc[0], bc[1], bc[2]);
+        if self.index[b] == NO_BLOCK {
+            self.index[b] = self.blocks.len() as u32;
+            self.blocks.push(Box::new([Voxel::default(); BLOCK_VOXELS]));
+            self.block_coord.push(b as u32);
+        }
+        let ext = self.block_extent(bc);
+        let block = &mut self.blocks[self.index[b] as usize];
+        block[voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK)] = v;
+        self.summary[b] = summarize(block, ext);
+        true
+    }
+
+    /// The grid's box, world, metres.
+    pub fn grid_bounds(&self) -> Aabb {
+        let vs = self.cfg.voxel_size;
+        let o = Point3::from(self.origin);
+        Aabb {
+            min: o,
+            max: o + Vector3::new(
+                self.dims[0] as f64 * vs,
+                self.dims[1] as f64 * vs,
+                self.dims[2] as f64 * vs,
+            ),
+        }
+    }
+}
+
+/// Two volumes are equal when their configuration and every voxel agree
+/// (block allocation order included, which integration makes deterministic).
+impl PartialEq for TsdfVolume {
+    fn eq(&self, other: &Self) -> bool {
+        self.cfg == other.cfg
+            && self.dims == other.dims
+            && self.index == other.index
+            && self.summary == other.summary
+            && self.block_coord == other.block_coord
+            && self.blocks == other.blocks
+    }
+}
+
+/// The largest number of blocks the `u32` index addresses (leaving `NO_BLOCK`).
+const MAX_BLOCKS: u128 = (u32::MAX - 1) as u128;
+
+/// Linear index of a voxel inside its block.
+#[inline]
+pub(crate) fn voxel_linear(x: usize, y: usize, z: usize) -> usize {
+    (z * BLOCK_SIDE + y) * BLOCK_SIDE + x
+}
+
+/// Summary bits of a block whose in-grid part is `ext` voxels per axis.
+pub(crate) fn summarize(block: &Block, ext: [usize; 3]) -> u8 {
+    let mut s = 0u8;
+    for z in 0..ext[2] {
+        for y in 0..ext[1] {
+            let row = &block[voxel_linear(0, y, z)..voxel_linear(0, y, z) + ext[0]];
+            for v in row {
+                if v.weight == 0 {
+                    s |= HAS_UNKNOWN;
+                } else if v.tsdf < 0 {
+                    s |= HAS_OCCUPIED;
+                }
+            }
+            if s == HAS_UNKNOWN | HAS_OCCUPIED {
+                return s;
+            }
+        }
+    }
+    s
+}
+
+impl VolumeMap for TsdfVolume {
+    fn voxel_size(&self) -> f64 {
+        self.cfg.voxel_size
+    }
+
+    /// The voxel grid's box (starts at the configured `bounds.min` and may
+    /// overhang `bounds.max` by less than a voxel).
+    fn bounds(&self) -> Aabb {
+        self.grid_bounds()
+    }
+
+    fn state(&self, p: Point3<f64>) -> VoxelState {
+        match self.voxel_of(&p).and_then(|c| self.voxel(c[0], c[1], c[2])) {
+            Some(v) => v.state(),
+            None => VoxelState::Unknown,
+        }
+    }
+
+    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError> {
+        self.integrate_frame(frame)
+    }
+
+    fn cast(&self, ray: &Ray, max_range: f64, stop: &StopRule<'_>) -> RayHit {
+        self.cast_ray(ray, max_range, stop)
+    }
+
+    fn ground_maps(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError> {
+        self.ground_maps_impl(p)
+    }
+
+    fn collision_grid(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError> {
+        self.collision_grid_impl(p)
+    }
+
+    fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize {
+        self.unknown_in_sphere_impl(center, radius)
+    }
+}
