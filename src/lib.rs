@@ -10,3 +10,5 @@ pub use nbv_nao as nao;
 pub use nbv_sim as sim;
 pub use nbv_tsdf as tsdf;
 pub use nbv_views as views;
+
+pub mod viz;
