@@ -1,0 +1,137 @@
+//! The paper's gain, eq. (10)-(11).
+
+use super::{par_gains, GainConfig, RayTable};
+use crate::error::ViewsError;
+use nalgebra::Isometry3;
+use nbv_core::{
+    Behavior, Candidate, GainEvaluator, PlanningContext, Poi, Ray, RayStop, Sphere, StopRule,
+    VolumeMap,
+};
+
+/// The gain of Section III-D: a ray through each pixel of the virtual depth
+/// image stops at an occupied voxel, or at an unknown voxel (EXPLORATION:
+/// anywhere, [`StopRule::OccupiedOrUnknown`]; TARGET: only inside the POI
+/// sphere, [`StopRule::OccupiedOrUnknownInside`], eq. 10); the view scores
+/// `g_i = sum of delta^2` over the rays that stopped at an unknown voxel
+/// (eq. 11), `delta` the distance travelled, metres. It rewards views that
+/// see much unknown space (of the POI region in TARGET), far away.
+///
+/// Units: full-resolution pixels times m^2 (see [`crate::gain`]), so the
+/// default `g_th` = 5500 applies at any virtual resolution.
+///
+/// TARGET fast path: a ray that never comes within one voxel of the POI
+/// sphere cannot stop at a counted unknown voxel, so it is not cast, and
+/// the others are cast only to one voxel past the sphere's far side. The
+/// result is the same as casting every ray to `max_range` (tested).
+///
+/// ```
+/// use nbv_views::{GainConfig, RayCastGain};
+/// let gain = RayCastGain::new(GainConfig { width: 80, height: 60, ..Default::default() })?;
+/// assert_eq!(gain.config().pixel_weight(), 64.0);
+/// # Ok::<(), nbv_views::ViewsError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct RayCastGain {
+    table: RayTable,
+}
+
+impl Default for RayCastGain {
+    fn default() -> Self {
+        Self {
+            table: RayTable::build(GainConfig::default()),
+        }
+    }
+}
+
+impl RayCastGain {
+    /// The evaluator with a virtual camera; errors on a bad configuration.
+    pub fn new(config: GainConfig) -> Result<Self, ViewsError> {
+        Ok(Self {
+            table: RayTable::new(config)?,
+        })
+    }
+
+    /// The virtual camera.
+    pub fn config(&self) -> &GainConfig {
+        &self.table.config
+    }
+
+    /// The gain of one camera pose (optical frame, world), in full-resolution
+    /// pixel units times m^2. Thread-safe.
+    pub fn view_gain<M: VolumeMap + ?Sized>(
+        &self,
+        map: &M,
+        poi: &Poi,
+        behavior: Behavior,
+        view: &Isometry3<f64>,
+    ) -> f64 {
+        let max_range = self.table.config.max_range;
+        match behavior {
+            Behavior::Exploration => self.table.sum_view(view, |_, ray| {
+                score(map.cast(ray, max_range, &StopRule::OccupiedOrUnknown))
+            }),
+            Behavior::Target => {
+                let spheres = [*poi];
+                let stop = StopRule::OccupiedOrUnknownInside(&spheres);
+                // A voxel whose centre is inside the sphere lies within
+                // half a voxel diagonal of it.
+                let grown = Sphere {
+                    center: poi.center,
+                    radius: poi.radius + 0.87 * map.voxel_size(),
+                };
+                self.table
+                    .sum_view(view, |_, ray| match exit_distance(ray, &grown) {
+                        Some(t_exit) if t_exit > 0.0 => {
+                            score(map.cast(ray, max_range.min(t_exit), &stop))
+                        }
+                        _ => 0.0,
+                    })
+            }
+        }
+    }
+}
+
+#[inline]
+fn score(hit: nbv_core::RayHit) -> f64 {
+    if hit.stop == RayStop::Unknown {
+        hit.distance * hit.distance
+    } else {
+        0.0
+    }
+}
+
+/// The ray parameter where `ray` leaves `s`, or `None` when it misses.
+#[inline]
+pub(crate) fn exit_distance(ray: &Ray, s: &Sphere) -> Option<f64> {
+    let (t0, t1) = sphere_interval(ray, s)?;
+    let _ = t0;
+    Some(t1)
+}
+
+/// Entry and exit ray parameters through a sphere, `None` when it misses.
+#[inline]
+pub(crate) fn sphere_interval(ray: &Ray, s: &Sphere) -> Option<(f64, f64)> {
+    let oc = ray.origin - s.center;
+    let b = ray.dir.dot(&oc);
+    let c = oc.norm_squared() - s.radius * s.radius;
+    let disc = b * b - c;
+    if disc.is_nan() || disc <= 0.0 {
+        return None;
+    }
+    let r = disc.sqrt();
+    Some((-b - r, -b + r))
+}
+
+impl<M: VolumeMap + ?Sized> GainEvaluator<M> for RayCastGain {
+    fn evaluate(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        behavior: Behavior,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        par_gains(views, gains, |c| {
+            self.view_gain(ctx.map, ctx.poi, behavior, &c.view)
+        });
+    }
+}

@@ -1,0 +1,455 @@
+//! Gains against analytic ground truth, the TARGET fast path against the
+//! plain per-ray cast, and determinism across thread counts.
+#![allow(clippy::unwrap_used)]
+mod common;
+
+use common::{aabb, look_at};
+use nbv_core::nalgebra::{Point3, Vector3};
+use nbv_core::{
+    Behavior, Candidate, FeetPose, GainEvaluator, GroundMapParams, PlanningContext, PrimitiveId,
+    Sphere, VolumeMap, VoxelState,
+};
+use nbv_views::{
+    DenseStateMap, GainConfig, OcclusionAwareGain, PerRayGain, RayCastGain, RaySample,
+    RearSideEntropyGain, RearSideVoxelGain, UnobservedVoxelGain,
+};
+
+/// Empty for x < 1 m, unknown beyond (2 cm voxels, a boundary at x = 1).
+fn unknown_beyond_one_metre() -> DenseStateMap {
+    DenseStateMap::from_fn(aabb([-0.5, -1.0, -1.0], [2.0, 1.0, 1.0]), 0.02, |p| {
+        if p.x < 1.0 {
+            VoxelState::Empty
+        } else {
+            VoxelState::Unknown
+        }
+    })
+    .unwrap()
+}
+
+/// Continuous eq. (11) for a camera 1 m in front of an unknown half-space:
+/// fx fy times the integral of (1 + x^2 + y^2) over the normalised image plane.
+fn analytic_plane_gain() -> f64 {
+    let k = nbv_core::CameraIntrinsics::xtion();
+    let (x, y) = (320.0 / k.fx, 240.0 / k.fy);
+    k.fx * k.fy * (4.0 * x * y + 4.0 / 3.0 * x.powi(3) * y + 4.0 / 3.0 * x * y.powi(3))
+}
+
+fn view_along_x() -> nbv_core::nalgebra::Isometry3<f64> {
+    look_at(Point3::origin(), Point3::new(1.0, 0.0, 0.0))
+}
+
+#[test]
+fn unknown_half_space_gets_the_analytic_gain() {
+    let map = unknown_beyond_one_metre();
+    let poi = Sphere {
+        center: Point3::new(1.5, 0.0, 0.0),
+        radius: 0.3,
+    };
+    let truth = analytic_plane_gain();
+    for (w, h) in [(160, 120), (80, 60), (32, 24)] {
+        let gain = RayCastGain::new(GainConfig {
+            width: w,
+            height: h,
+            ..Default::default()
+        })
+        .unwrap();
+        let g = gain.view_gain(&map, &poi, Behavior::Exploration, &view_along_x());
+        let rel = (g - truth).abs() / truth;
+        assert!(
+            rel < 0.02,
+            "{w}x{h}: {g} vs analytic {truth} ({:.3}%)",
+            rel * 100.0
+        );
+    }
+    // Looking away sees only empty space and the map's edge: no gain.
+    let gain = RayCastGain::default();
+    let back = look_at(Point3::origin(), Point3::new(-1.0, 0.0, 0.0));
+    assert_eq!(
+        gain.view_gain(&map, &poi, Behavior::Exploration, &back),
+        0.0
+    );
+}
+
+#[test]
+fn target_counts_only_the_unknown_poi_sphere() {
+    // Everything empty but an unknown ball of radius 0.3 m at 1.2 m; 5 mm voxels.
+    let poi = Sphere {
+        center: Point3::new(1.2, 0.0, 0.0),
+        radius: 0.3,
+    };
+    let map = DenseStateMap::from_fn(aabb([0.8, -0.4, -0.4], [1.6, 0.4, 0.4]), 0.005, |p| {
+        if poi.contains(p) {
+            VoxelState::Unknown
+        } else {
+            VoxelState::Empty
+        }
+    })
+    .unwrap();
+    let gain = RayCastGain::default();
+    let view = view_along_x();
+    // Ground truth: the exact ray-sphere entry distance of every virtual pixel.
+    let k = gain.config().virtual_intrinsics();
+    let mut truth = 0.0;
+    for v in 0..k.height {
+        for u in 0..k.width {
+            let d = view.rotation * k.pixel_ray(u, v).normalize();
+            let b = d.dot(&(Point3::origin() - poi.center));
+            let c = poi.center.coords.norm_squared() - poi.radius * poi.radius;
+            let disc = b * b - c;
+            if disc > 0.0 {
+                let t = -b - disc.sqrt();
+                truth += t * t;
+            }
+        }
+    }
+    truth *= gain.config().pixel_weight();
+    let g = gain.view_gain(&map, &poi, Behavior::Target, &view);
+    // The voxelised ball (5 mm voxels, counted by centre) is not the
+    // sphere: its silhouette is about half a voxel wider.
+    assert!((g - truth).abs() / truth < 0.03, "{g} vs {truth}");
+    // Moving the POI sphere off the unknown ball leaves nothing to see in TARGET.
+    let elsewhere = Sphere {
+        center: Point3::new(1.2, 0.0, 0.39),
+        radius: 0.05,
+    };
+    assert_eq!(
+        gain.view_gain(&map, &elsewhere, Behavior::Target, &view),
+        0.0
+    );
+}
+
+/// A cluttered map: boxes, an unknown region behind them, empty elsewhere.
+fn cluttered() -> DenseStateMap {
+    DenseStateMap::from_fn(aabb([-0.2, -1.2, 0.0], [2.6, 1.2, 1.2]), 0.02, |p| {
+        let in_box = |c: [f64; 3], h: [f64; 3]| (0..3).all(|a| (p[a] - c[a]).abs() < h[a]);
+        if in_box([1.1, 0.2, 0.3], [0.1, 0.15, 0.3]) || in_box([1.4, -0.4, 0.2], [0.05, 0.3, 0.2]) {
+            VoxelState::Occupied
+        } else if p.x > 1.25 || (p - Point3::new(0.9, -0.5, 0.5)).norm() < 0.15 {
+            VoxelState::Unknown
+        } else {
+            VoxelState::Empty
+        }
+    })
+    .unwrap()
+}
+
+fn candidates() -> Vec<Candidate> {
+    let mut v = Vec::new();
+    for k in 0..12 {
+        let a = -0.9 + 0.15 * k as f64;
+        let eye = Point3::new(1.5 - 1.3 * a.cos(), 1.3 * a.sin(), 0.5 + 0.01 * k as f64);
+        v.push(Candidate {
+            view: look_at(eye, Point3::new(1.5, 0.0, 0.35)),
+            feet: FeetPose::new(eye.x, eye.y, 0.0),
+            primitive: PrimitiveId(k),
+            aim: Point3::new(1.5, 0.0, 0.35),
+        });
+    }
+    v
+}
+
+#[test]
+fn target_fast_path_equals_the_plain_cast() {
+    let map = cluttered();
+    let poi = Sphere {
+        center: Point3::new(1.5, 0.0, 0.35),
+        radius: 0.4,
+    };
+    let cfg = GainConfig {
+        width: 64,
+        height: 48,
+        ..Default::default()
+    };
+    let fast = RayCastGain::new(cfg).unwrap();
+    let plain = PerRayGain::new(cfg, |s: &RaySample| {
+        if s.hit.is_unknown() {
+            s.hit.distance * s.hit.distance
+        } else {
+            0.0
+        }
+    })
+    .unwrap();
+    let mut nonzero = 0;
+    for b in [Behavior::Target, Behavior::Exploration] {
+        for c in candidates() {
+            let f = fast.view_gain(&map, &poi, b, &c.view);
+            let p = plain.view_gain(&map, &poi, b, &c.view);
+            assert!((f - p).abs() <= 1e-9 * p.abs().max(1.0), "{b}: {f} vs {p}");
+            nonzero += usize::from(f > 0.0);
+        }
+    }
+    assert!(
+        nonzero > 10,
+        "the test views must see something ({nonzero})"
+    );
+}
+
+fn eval_all(map: &DenseStateMap, poi: &Sphere, b: Behavior) -> Vec<Vec<f64>> {
+    let params = GroundMapParams::default();
+    let ground = map.ground_maps(&params).unwrap();
+    let collision = map.collision_grid(&params).unwrap();
+    let ctx = PlanningContext {
+        map,
+        poi,
+        feet: FeetPose::new(0.0, 0.0, 0.0),
+        ground: &ground,
+        collision: &collision,
+        ground_params: &params,
+    };
+    let views = candidates();
+    let cfg = GainConfig {
+        width: 64,
+        height: 48,
+        ..Default::default()
+    };
+    let evals: Vec<Box<dyn GainEvaluator<DenseStateMap>>> = vec![
+        Box::new(RayCastGain::new(cfg).unwrap()),
+        Box::new(UnobservedVoxelGain::with_config(cfg).unwrap()),
+        Box::new(OcclusionAwareGain::new(cfg, Default::default()).unwrap()),
+        Box::new(RearSideVoxelGain::new(cfg, Default::default()).unwrap()),
+        Box::new(RearSideEntropyGain::new(cfg, Default::default()).unwrap()),
+        Box::new(PerRayGain::new(cfg, |s: &RaySample| s.hit.distance).unwrap()),
+    ];
+    evals
+        .iter()
+        .map(|e| {
+            let mut g = vec![f64::NAN; 3];
+            e.evaluate(&ctx, b, &views, &mut g);
+            assert_eq!(g.len(), views.len());
+            assert!(g.iter().all(|x| x.is_finite() && *x >= 0.0));
+            g
+        })
+        .collect()
+}
+
+#[test]
+fn one_and_two_threads_give_identical_gains() {
+    let map = cluttered();
+    let poi = Sphere {
+        center: Point3::new(1.5, 0.0, 0.35),
+        radius: 0.4,
+    };
+    for b in [Behavior::Target, Behavior::Exploration] {
+        let pool = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+        };
+        let one = pool(1).install(|| eval_all(&map, &poi, b));
+        let two = pool(2).install(|| eval_all(&map, &poi, b));
+        assert_eq!(one, two, "{b}");
+        for (i, g) in one.iter().enumerate() {
+            assert!(
+                g.iter().any(|&x| x > 0.0),
+                "evaluator {i} scored nothing in {b}"
+            );
+        }
+    }
+}
+
+#[test]
+fn volumetric_gains_match_hand_counts_on_the_half_space() {
+    let map = unknown_beyond_one_metre();
+    let poi = Sphere {
+        center: Point3::new(1.5, 0.0, 0.0),
+        radius: 0.3,
+    };
+    let cfg = GainConfig {
+        width: 64,
+        height: 48,
+        ..Default::default()
+    };
+    let view = view_along_x();
+    let w = cfg.pixel_weight();
+    // Unobserved voxels: each ray walks through unknown from x = 1 to x = 2
+    // (the map's end) or to 2 m of range, one sample per 2 cm.
+    let k = cfg.virtual_intrinsics();
+    let mut truth = 0.0;
+    for v in 0..k.height {
+        for u in 0..k.width {
+            let d = (view.rotation * k.pixel_ray(u, v)).normalize();
+            let t0 = 1.0 / d.x;
+            let t1 = (2.0 / d.x).min(2.0);
+            truth += ((t1 - t0) / 0.02).max(0.0);
+        }
+    }
+    let g = UnobservedVoxelGain::with_config(cfg).unwrap().view_gain(
+        &map,
+        &poi,
+        Behavior::Exploration,
+        &view,
+    ) / w;
+    assert!((g - truth).abs() / truth < 0.02, "{g} vs {truth}");
+    // Occlusion-aware: visibility halves per unknown voxel, 1 bit each,
+    // so every ray into unknown space gets about 2 bits.
+    let g = OcclusionAwareGain::new(cfg, Default::default())
+        .unwrap()
+        .view_gain(&map, &poi, Behavior::Exploration, &view)
+        / w;
+    let rays = (k.width * k.height) as f64;
+    assert!(
+        (g - 2.0 * rays).abs() / (2.0 * rays) < 0.01,
+        "{g} vs {}",
+        2.0 * rays
+    );
+}
+
+#[test]
+fn rear_side_gains_reward_surfaces_with_an_unknown_back() {
+    // A wall at x in [1.0, 1.04); behind it unknown for y > 0, empty for y < 0.
+    let map = DenseStateMap::from_fn(aabb([-0.5, -1.0, -1.0], [2.0, 1.0, 1.0]), 0.02, |p| {
+        if p.x >= 1.0 && p.x < 1.04 {
+            VoxelState::Occupied
+        } else if p.x >= 1.04 && p.y > 0.0 {
+            VoxelState::Unknown
+        } else {
+            VoxelState::Empty
+        }
+    })
+    .unwrap();
+    let poi = Sphere {
+        center: Point3::new(1.5, 0.0, 0.0),
+        radius: 0.3,
+    };
+    let cfg = GainConfig {
+        width: 64,
+        height: 48,
+        ..Default::default()
+    };
+    let view = view_along_x();
+    let k = cfg.virtual_intrinsics();
+    let mut truth = 0.0;
+    for v in 0..k.height {
+        for u in 0..k.width {
+            let d: Vector3<f64> = (view.rotation * k.pixel_ray(u, v)).normalize();
+            truth += f64::from(u8::from(d.y * (1.05 / d.x) > 0.0));
+        }
+    }
+    let g = RearSideVoxelGain::new(cfg, Default::default())
+        .unwrap()
+        .view_gain(&map, &poi, Behavior::Exploration, &view)
+        / cfg.pixel_weight();
+    assert!((g - truth).abs() / truth < 0.02, "{g} vs {truth}");
+    let e = RearSideEntropyGain::new(cfg, Default::default())
+        .unwrap()
+        .view_gain(&map, &poi, Behavior::Exploration, &view);
+    assert!(
+        e > 2.0 * g * cfg.pixel_weight(),
+        "several unknown voxels behind each such hit: {e}"
+    );
+}
+
+/// An exact world: an unknown ball in empty space; `cast` intersects the
+/// sphere analytically (no voxels).
+struct BallWorld(Sphere);
+
+impl VolumeMap for BallWorld {
+    fn voxel_size(&self) -> f64 {
+        1e-6
+    }
+    fn bounds(&self) -> nbv_core::Aabb {
+        aabb([-10.0; 3], [10.0; 3])
+    }
+    fn state(&self, p: Point3<f64>) -> VoxelState {
+        if self.0.contains(&p) {
+            VoxelState::Unknown
+        } else {
+            VoxelState::Empty
+        }
+    }
+    fn integrate(
+        &mut self,
+        _: &nbv_core::DepthFrame,
+    ) -> Result<nbv_core::IntegrationStats, nbv_core::MapError> {
+        Err(nbv_core::MapError::InvalidParameter(
+            "analytic world".into(),
+        ))
+    }
+    fn cast(
+        &self,
+        ray: &nbv_core::Ray,
+        max_range: f64,
+        stop: &nbv_core::StopRule<'_>,
+    ) -> nbv_core::RayHit {
+        use nbv_core::{RayHit, RayStop, StopRule};
+        let oc = ray.origin - self.0.center;
+        let b = ray.dir.dot(&oc);
+        let disc = b * b - (oc.norm_squared() - self.0.radius.powi(2));
+        let counts = match stop {
+            StopRule::Occupied => false,
+            StopRule::OccupiedOrUnknown => true,
+            StopRule::OccupiedOrUnknownInside(s) => s.contains(&self.0),
+        };
+        if counts && disc > 0.0 {
+            let t = (-b - disc.sqrt()).max(0.0);
+            if t <= max_range && -b + disc.sqrt() > 0.0 {
+                return RayHit {
+                    distance: t,
+                    stop: RayStop::Unknown,
+                };
+            }
+        }
+        RayHit {
+            distance: max_range,
+            stop: RayStop::MaxRange,
+        }
+    }
+    fn ground_maps(&self, _: &GroundMapParams) -> Result<nbv_core::GroundMaps, nbv_core::MapError> {
+        Err(nbv_core::MapError::InvalidParameter(
+            "analytic world".into(),
+        ))
+    }
+    fn collision_grid(
+        &self,
+        _: &GroundMapParams,
+    ) -> Result<nbv_core::VoxelGrid, nbv_core::MapError> {
+        Err(nbv_core::MapError::InvalidParameter(
+            "analytic world".into(),
+        ))
+    }
+    fn unknown_in_sphere(&self, _: Point3<f64>, _: f64) -> usize {
+        0
+    }
+}
+
+#[test]
+fn target_gain_of_an_exact_ball_is_the_solid_angle_integral() {
+    // Camera at the origin looking at a ball that fits in the image: eq.
+    // (11) in the continuum is fx fy times the integral, over the ball's
+    // image on the normalised image plane (z = 1), of t_entry^2. Evaluated
+    // by fine quadrature, independently of the evaluator's pixel grid.
+    let poi = Sphere {
+        center: Point3::new(1.2, 0.0, 0.0),
+        radius: 0.25,
+    };
+    let world = BallWorld(poi);
+    let k = nbv_core::CameraIntrinsics::xtion();
+    let n = 1200;
+    let half = 0.25f64; // ball's angular radius is asin(0.25 / 1.2) < 0.25 rad
+    let h = 2.0 * half / n as f64;
+    let mut truth = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = (-half + (i as f64 + 0.5) * h, -half + (j as f64 + 0.5) * h);
+            let d = Vector3::new(1.0, x, y).normalize();
+            let b = d.dot(&(Point3::origin() - poi.center));
+            let disc = b * b - (poi.center.coords.norm_squared() - poi.radius.powi(2));
+            if disc > 0.0 {
+                let t = -b - disc.sqrt();
+                truth += t * t * h * h;
+            }
+        }
+    }
+    truth *= k.fx * k.fy;
+    for (w, hh) in [(160, 120), (320, 240)] {
+        let gain = RayCastGain::new(GainConfig {
+            width: w,
+            height: hh,
+            ..Default::default()
+        })
+        .unwrap();
+        let g = gain.view_gain(&world, &poi, Behavior::Target, &view_along_x());
+        assert!((g - truth).abs() / truth < 0.01, "{w}x{hh}: {g} vs {truth}");
+    }
+}
