@@ -1,1 +1,19 @@
-//! placeholder
+#![doc = include_str!("../README.md")]
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
+
+pub mod error;
+pub mod localizer;
+pub mod mesh;
+pub mod noise;
+pub mod scene;
+pub mod world;
+
+pub use error::SimError;
+pub use localizer::{GroundTruthLocalizer, LocalizerNoise};
+pub use mesh::TriangleMesh;
+pub use scene::{
+    Floor, Footprint, Geometry, Scene, SceneObject, SensorConfig, FLOOR_NAME, XTION_NOISE_COEFF,
+};
+pub use world::{
+    Contact, DepthNoise, HitTarget, PosedShape, World, WorldHit, DEFAULT_FLOOR_TOLERANCE,
+};
