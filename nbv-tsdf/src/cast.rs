@@ -43,8 +43,8 @@ impl TsdfVolume {
         let vs = self.cfg.voxel_size;
         spheres.iter().any(|s| {
             let mut d2 = 0.0;
-            for a in 0..3 {
-                let lo = self.origin[a] + (b[a] as f64 * BLOCK_SIDE as f64 + 0.5) * vs;
+            for (a, &ba) in b.iter().enumerate() {
+                let lo = self.origin[a] + (ba as f64 * BLOCK_SIDE as f64 + 0.5) * vs;
                 let hi = lo + (BLOCK_SIDE as f64 - 1.0) * vs;
                 let c = s.center[a];
                 let e = if c < lo {
@@ -73,7 +73,7 @@ impl TsdfVolume {
             distance: t.max(0.0),
             stop: RayStop::LeftMap,
         };
-        if !(n.is_finite() && n > 0.0) || !ray.origin.iter().all(|v| v.is_finite()) {
+        if !(n.is_finite() && n > 0.0 && ray.origin.iter().all(|v| v.is_finite())) {
             return left(0.0);
         }
         let dir = ray.dir / n;

@@ -22,8 +22,10 @@ pub struct TsdfConfig {
     /// (default 128, KinFu's). Between 1 and 65535.
     pub max_weight: f32,
     /// Carve free space along the whole ray from the camera to the surface
-    /// (default true). When false only blocks near a measured surface are
-    /// updated (the "near-surface band" mode of KinFu and Open3D).
+    /// (default true). When false only the voxels within the truncation
+    /// band of a measured surface (`|sdf| <= truncation`) are updated (the
+    /// "near-surface band" of Open3D's `VoxelBlockGrid`); free space farther
+    /// from surfaces stays unknown.
     pub carve_free_space: bool,
     /// For pixels with no return (0, NaN, negative, beyond the sensor's
     /// `max_range`): carve free space up to this z-depth, metres (default

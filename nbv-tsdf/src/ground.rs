@@ -22,26 +22,50 @@ use std::ops::Range;
 const MAX_CELLS: usize = 200_000_000;
 
 impl TsdfVolume {
-    /// Voxel index range along axis `a` whose centres lie in `[lo, hi)`
-    /// (world, metres), clipped to the grid.
-    fn voxel_range(&self, a: usize, lo: f64, hi: f64) -> Range<usize> {
-        let vs = self.cfg.voxel_size;
-        let first = ((lo - self.origin[a]) / vs - 0.5).ceil().max(0.0);
-        let end = ((hi - self.origin[a]) / vs - 0.5).ceil().max(0.0);
-        let n = self.dims[a] as f64;
-        (first.min(n) as usize)..(end.min(n) as usize)
+    /// World coordinate of voxel centre `i` along axis `a` (the same
+    /// expression as [`TsdfVolume::voxel_center`]).
+    #[inline]
+    fn center_coord(&self, a: usize, i: usize) -> f64 {
+        self.origin[a] + (i as f64 + 0.5) * self.cfg.voxel_size
     }
 
-    /// Voxel range along z of the centres in the closed `[z_min, z_max]`.
-    fn z_range(&self, z_min: f64, z_max: f64) -> Range<usize> {
-        let vs = self.cfg.voxel_size;
-        let first = ((z_min - self.origin.z) / vs - 0.5).ceil().max(0.0);
-        let last = ((z_max - self.origin.z) / vs - 0.5).floor();
-        let n = self.dims[2] as f64;
-        if last < first {
-            return 0..0;
+    /// For each of `n` cells of size `cell` starting at `start` along axis
+    /// `a`, the range of voxels whose centre falls in it, with the cell
+    /// lookup of [`Grid2D::cell_of`] / [`VoxelGrid::cell_of`] (floor of the
+    /// offset over the cell size), so that both agree on every voxel.
+    fn cell_ranges(&self, a: usize, start: f64, cell: f64, n: usize) -> Vec<Range<usize>> {
+        let mut out = vec![0..0; n];
+        for i in 0..self.dims[a] {
+            let f = ((self.center_coord(a, i) - start) / cell).floor();
+            if f >= 0.0 && f < n as f64 {
+                let r = &mut out[f as usize];
+                if r.start == r.end {
+                    *r = i..i + 1;
+                } else {
+                    r.end = i + 1;
+                }
+            }
         }
-        (first.min(n) as usize)..((last + 1.0).clamp(0.0, n) as usize)
+        out
+    }
+
+    /// Voxel range along axis `a` of the centres in the closed `[lo, hi]`.
+    fn closed_range(&self, a: usize, lo: f64, hi: f64) -> Range<usize> {
+        let mut first = usize::MAX;
+        let mut end = 0;
+        // The range is contiguous; find it by a scan (dims is at most a few thousand).
+        for i in 0..self.dims[a] {
+            let c = self.center_coord(a, i);
+            if c >= lo && c <= hi {
+                first = first.min(i);
+                end = i + 1;
+            }
+        }
+        if first == usize::MAX {
+            0..0
+        } else {
+            first..end
+        }
     }
 
     /// Summary bits (`HAS_UNKNOWN`, `HAS_OCCUPIED`) of the voxels in a box of
@@ -186,21 +210,15 @@ impl TsdfVolume {
         self.check_params(p)?;
         let (w, h) = self.plane_dims(p.cell)?;
         let o = Point2::new(self.origin.x, self.origin.y);
-        let zr = self.z_range(p.z_min, p.z_max);
-        let xr: Vec<Range<usize>> = (0..w)
-            .map(|i| {
-                let x0 = o.x + i as f64 * p.cell;
-                self.voxel_range(0, x0, x0 + p.cell)
-            })
-            .collect();
+        let zr = self.closed_range(2, p.z_min, p.z_max);
+        let xr = self.cell_ranges(0, o.x, p.cell, w);
+        let yrs = self.cell_ranges(1, o.y, p.cell, h);
         let mut flags = vec![0u8; w * h];
         flags.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
-            let y0 = o.y + j as f64 * p.cell;
-            let yr = self.voxel_range(1, y0, y0 + p.cell);
             for (i, f) in row.iter_mut().enumerate() {
                 *f = self.scan(
                     &xr[i],
-                    &yr,
+                    &yrs[j],
                     &zr,
                     &p.free_regions,
                     HAS_UNKNOWN | HAS_OCCUPIED,
@@ -236,25 +254,19 @@ impl TsdfVolume {
         let origin = Point3::new(self.origin.x, self.origin.y, p.z_min);
         let mut grid = VoxelGrid::new(origin, p.cell, [w, h, nz])
             .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
-        let xr: Vec<Range<usize>> = (0..w)
-            .map(|i| {
-                let x0 = origin.x + i as f64 * p.cell;
-                self.voxel_range(0, x0, x0 + p.cell)
-            })
-            .collect();
-        let zall = self.z_range(p.z_min, p.z_max);
+        let xr = self.cell_ranges(0, origin.x, p.cell, w);
+        let yrs = self.cell_ranges(1, origin.y, p.cell, h);
+        let zrs = self.cell_ranges(2, origin.z, p.cell, nz);
+        let zall = self.closed_range(2, p.z_min, p.z_max);
         grid.data
             .par_chunks_mut(w)
             .enumerate()
             .for_each(|(row, out)| {
                 let (j, k) = (row % h, row / h);
-                let y0 = origin.y + j as f64 * p.cell;
-                let yr = self.voxel_range(1, y0, y0 + p.cell);
-                let z0 = p.z_min + k as f64 * p.cell;
-                let zc = self.voxel_range(2, z0, z0 + p.cell);
+                let zc = &zrs[k];
                 let zr = zc.start.max(zall.start)..zc.end.min(zall.end);
                 for (i, c) in out.iter_mut().enumerate() {
-                    *c = self.scan(&xr[i], &yr, &zr, &p.free_regions, 0) != 0;
+                    *c = self.scan(&xr[i], &yrs[j], &zr, &p.free_regions, 0) != 0;
                 }
             });
         Ok(grid)
@@ -264,9 +276,10 @@ impl TsdfVolume {
         if !(center.iter().all(|v| v.is_finite()) && radius.is_finite() && radius > 0.0) {
             return 0;
         }
-        let xr = self.voxel_range(0, center.x - radius, center.x + radius + 1e-12);
-        let yr = self.voxel_range(1, center.y - radius, center.y + radius + 1e-12);
-        let zr = self.voxel_range(2, center.z - radius, center.z + radius + 1e-12);
+        let m = radius + self.cfg.voxel_size;
+        let xr = self.closed_range(0, center.x - m, center.x + m);
+        let yr = self.closed_range(1, center.y - m, center.y + m);
+        let zr = self.closed_range(2, center.z - m, center.z + m);
         let r2 = radius * radius;
         zr.into_par_iter()
             .map(|k| {

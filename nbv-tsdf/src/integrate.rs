@@ -61,6 +61,8 @@ struct Kernel<'a> {
     cx: f32,
     cy: f32,
     trunc: f32,
+    /// Band mode: update only voxels with `|sdf| <= trunc`.
+    band: bool,
     max_weight: u16,
     /// Camera-frame offset of one voxel step along grid x, y, z.
     step: [Vector3<f32>; 3],
@@ -285,6 +287,7 @@ impl TsdfVolume {
             cx: cx as f32,
             cy: cy as f32,
             trunc,
+            band,
             max_weight: self.cfg.max_weight.round() as u16,
             step: [
                 rf.column(0) * vs as f32,
@@ -378,7 +381,7 @@ fn mark_edges(depth: &[f32], w: usize, h: usize, trunc: f32, edge: &mut Vec<u8>)
     });
 }
 
-/// Updates one block; returns the number of voxels that changed.
+/// Updates one block (voxels with `sdf < -trunc` are skipped, and in band mode those with `sdf > trunc`); returns the number of voxels that changed.
 fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usize; 3]) -> u32 {
     let mut changed = 0u32;
     let inv_trunc = 1.0 / k.trunc;
@@ -402,7 +405,10 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
                 let d = k.depth[pix];
                 let obs = if d > 0.0 {
                     let sdf = d - p.z;
-                    if sdf < -k.trunc || (sdf < 0.0 && k.edge[pix] != 0) {
+                    if sdf < -k.trunc
+                        || (sdf < 0.0 && k.edge[pix] != 0)
+                        || (k.band && sdf > k.trunc)
+                    {
                         continue;
                     }
                     (sdf * inv_trunc).min(1.0)

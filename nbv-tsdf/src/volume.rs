@@ -76,7 +76,9 @@ pub struct TsdfVolume {
     pub(crate) index: Vec<u32>,
     /// Block coordinate -> `HAS_UNKNOWN | HAS_OCCUPIED` bits.
     pub(crate) summary: Vec<u8>,
-    /// Allocated blocks.
+    /// Allocated blocks. Boxed so that growing the vector moves pointers,
+    /// not 2 KiB blocks (no transient doubling of the map's memory).
+    #[allow(clippy::vec_box)]
     pub(crate) blocks: Vec<Box<Block>>,
     /// Block coordinate (linear) of each slot.
     pub(crate) block_coord: Vec<u32>,

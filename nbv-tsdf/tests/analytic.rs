@@ -2,6 +2,7 @@
 //! 5 cm: the mesh lies on the true surface (RMS under half a voxel), space in
 //! front of the surface is empty, space behind it is unknown, and the
 //! rendered depth matches the analytic depth.
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

@@ -1,0 +1,266 @@
+//! `cast` with block skipping agrees with a naive voxel-by-voxel march that
+//! reads every voxel through `state` (proptest over random maps, rays, stop
+//! rules and ranges), and `cast` on a fused scene stops where it should.
+#![allow(clippy::unwrap_used)]
+
+mod common;
+
+use nbv_core::nalgebra::{Point3, Vector3};
+use nbv_core::{Aabb, Ray, RayHit, RayStop, Sphere, StopRule, VolumeMap, VoxelState};
+use nbv_tsdf::{TsdfConfig, TsdfVolume, Voxel};
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use std::sync::OnceLock;
+
+const VS: f64 = 0.02;
+
+/// Random maps: per block, unallocated, all empty, or mixed.
+fn maps() -> &'static Vec<TsdfVolume> {
+    static MAPS: OnceLock<Vec<TsdfVolume>> = OnceLock::new();
+    MAPS.get_or_init(|| {
+        (0..6u64)
+            .map(|seed| {
+                let b =
+                    Aabb::new(Point3::new(-0.5, -0.4, 0.0), Point3::new(0.52, 0.4, 0.61)).unwrap();
+                let mut map = TsdfVolume::new(TsdfConfig::with_bounds(b, VS, 2.0)).unwrap();
+                let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+                let d = map.dims();
+                let nb = [d[0].div_ceil(8), d[1].div_ceil(8), d[2].div_ceil(8)];
+                let (p_unknown, p_occ) =
+                    [(0.0, 0.0), (0.02, 0.005), (0.2, 0.05), (0.01, 0.0)][seed as usize % 4];
+                for bk in 0..nb[2] {
+                    for bj in 0..nb[1] {
+                        for bi in 0..nb[0] {
+                            let kind = rng.random_range(0..4);
+                            if kind == 0 {
+                                continue; // unallocated: unknown
+                            }
+                            for k in bk * 8..(bk * 8 + 8).min(d[2]) {
+                                for j in bj * 8..(bj * 8 + 8).min(d[1]) {
+                                    for i in bi * 8..(bi * 8 + 8).min(d[0]) {
+                                        let r: f64 = rng.random();
+                                        let v = if kind == 1 {
+                                            Voxel {
+                                                tsdf: 1000,
+                                                weight: 2,
+                                            }
+                                        } else if r < p_unknown {
+                                            Voxel::default()
+                                        } else if r < p_unknown + p_occ {
+                                            Voxel {
+                                                tsdf: -500,
+                                                weight: 1,
+                                            }
+                                        } else {
+                                            Voxel { tsdf: 0, weight: 1 }
+                                        };
+                                        map.set_voxel(i, j, k, v);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+                map
+            })
+            .collect()
+    })
+}
+
+/// The reference: the same traversal without any skipping, every voxel read
+/// through `VolumeMap::state` at its centre.
+fn naive(map: &TsdfVolume, ray: &Ray, max_range: f64, rule: &StopRule<'_>) -> RayHit {
+    let vs = map.voxel_size();
+    let gb = map.bounds();
+    let dims = map.dims();
+    let o64 = (ray.origin - gb.min) / vs;
+    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+    for a in 0..3 {
+        if ray.dir[a] == 0.0 {
+            if o64[a] < 0.0 || o64[a] >= dims[a] as f64 {
+                return RayHit {
+                    distance: 0.0,
+                    stop: RayStop::LeftMap,
+                };
+            }
+        } else {
+            let (mut x, mut y) = (-o64[a] / ray.dir[a], (dims[a] as f64 - o64[a]) / ray.dir[a]);
+            if x > y {
+                std::mem::swap(&mut x, &mut y);
+            }
+            t0 = t0.max(x);
+            t1 = t1.min(y);
+        }
+    }
+    if t1 <= t0.max(0.0) {
+        return RayHit {
+            distance: 0.0,
+            stop: RayStop::LeftMap,
+        };
+    }
+    let tmax = max_range / vs;
+    let end = |t: f64| {
+        if t > tmax {
+            RayHit {
+                distance: max_range,
+                stop: RayStop::MaxRange,
+            }
+        } else {
+            RayHit {
+                distance: t * vs,
+                stop: RayStop::LeftMap,
+            }
+        }
+    };
+    let o = [o64.x as f32, o64.y as f32, o64.z as f32];
+    let d = [ray.dir.x as f32, ray.dir.y as f32, ray.dir.z as f32];
+    let mut t = t0.max(0.0) as f32;
+    if t as f64 > tmax {
+        return end(t as f64);
+    }
+    let mut idx = [0i32; 3];
+    let mut step = [0i32; 3];
+    let mut tn = [f32::INFINITY; 3];
+    for a in 0..3 {
+        idx[a] = ((o[a] + d[a] * t).floor() as i32).clamp(0, dims[a] as i32 - 1);
+        step[a] = if d[a] > 0.0 {
+            1
+        } else if d[a] < 0.0 {
+            -1
+        } else {
+            0
+        };
+        if step[a] != 0 {
+            tn[a] = ((idx[a] + (step[a] > 0) as i32) as f32 - o[a]) * (1.0 / d[a]);
+        }
+    }
+    loop {
+        if t as f64 > tmax {
+            return end(t as f64);
+        }
+        let c = map.voxel_center(idx[0] as i64, idx[1] as i64, idx[2] as i64);
+        let s = map.state(c);
+        let stop = match (s, rule) {
+            (VoxelState::Occupied, _) => true,
+            (VoxelState::Empty, _) => false,
+            (VoxelState::Unknown, StopRule::Occupied) => false,
+            (VoxelState::Unknown, StopRule::OccupiedOrUnknown) => true,
+            (VoxelState::Unknown, StopRule::OccupiedOrUnknownInside(sp)) => {
+                sp.iter().any(|s| s.contains(&c))
+            }
+        };
+        if stop {
+            return RayHit {
+                distance: t.max(0.0) as f64 * vs,
+                stop: if s == VoxelState::Occupied {
+                    RayStop::Occupied
+                } else {
+                    RayStop::Unknown
+                },
+            };
+        }
+        let a = if tn[0] <= tn[1] && tn[0] <= tn[2] {
+            0
+        } else if tn[1] <= tn[2] {
+            1
+        } else {
+            2
+        };
+        t = tn[a];
+        idx[a] += step[a];
+        if idx[a] < 0 || idx[a] >= dims[a] as i32 {
+            return end(t1);
+        }
+        tn[a] = ((idx[a] + (step[a] > 0) as i32) as f32 - o[a]) * (1.0 / d[a]);
+    }
+}
+
+fn component() -> impl Strategy<Value = f64> {
+    prop_oneof![3 => -1.0..1.0f64, 1 => Just(0.0)]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #[test]
+    fn cast_agrees_with_a_naive_march(
+        m in 0usize..6,
+        ox in -0.8..0.8f64, oy in -0.7..0.7f64, oz in -0.3..0.9f64,
+        dx in component(), dy in component(), dz in component(),
+        max_range in 0.01..3.0f64,
+        rule in 0usize..4,
+        sx in -0.5..0.5f64, sy in -0.4..0.4f64, sz in 0.0..0.6f64, sr in 0.02..0.4f64,
+    ) {
+        let dir = Vector3::new(dx, dy, dz);
+        prop_assume!(dir.norm() > 1e-3);
+        let map = &maps()[m];
+        let ray = Ray::new(Point3::new(ox, oy, oz), dir).unwrap();
+        let spheres = [
+            Sphere { center: Point3::new(sx, sy, sz), radius: sr },
+            Sphere { center: Point3::new(-sx, sy * 0.5, 0.6 - sz), radius: 0.5 * sr },
+        ];
+        let rule = match rule {
+            0 => StopRule::Occupied,
+            1 => StopRule::OccupiedOrUnknown,
+            2 => StopRule::OccupiedOrUnknownInside(&spheres[..1]),
+            _ => StopRule::OccupiedOrUnknownInside(&spheres),
+        };
+        let fast = map.cast(&ray, max_range, &rule);
+        let slow = naive(map, &ray, max_range, &rule);
+        prop_assert_eq!(fast.stop, slow.stop, "fast {:?} slow {:?}", fast, slow);
+        prop_assert!((fast.distance - slow.distance).abs() < 1e-4, "fast {:?} slow {:?}", fast, slow);
+    }
+}
+
+#[test]
+fn cast_edge_cases() {
+    let map = &maps()[1];
+    let r = Ray::new(Point3::new(5.0, 5.0, 5.0), Vector3::x()).unwrap();
+    assert_eq!(
+        map.cast(&r, 10.0, &StopRule::Occupied).stop,
+        RayStop::LeftMap
+    );
+    let r = Ray::new(Point3::new(0.0, 0.0, 0.3), Vector3::x()).unwrap();
+    let h = map.cast(&r, 0.0, &StopRule::Occupied);
+    assert_eq!(h.stop, RayStop::MaxRange);
+    let h = map.cast(&r, f64::NAN, &StopRule::Occupied);
+    assert_eq!(h.stop, RayStop::MaxRange);
+    // A ray that starts outside and enters the map reports distances from its origin.
+    let r = Ray::new(Point3::new(-1.0, 0.0, 0.3), Vector3::x()).unwrap();
+    let h = map.cast(&r, 10.0, &StopRule::OccupiedOrUnknown);
+    assert!(h.distance >= 0.5 - 1e-9, "{h:?}");
+}
+
+#[test]
+fn cast_on_a_fused_wall() {
+    use common::{frame, intr, look_at, Shape};
+    let b = Aabb::new(Point3::new(-0.2, -1.0, -0.5), Point3::new(2.0, 1.0, 1.0)).unwrap();
+    let mut map = TsdfVolume::new(TsdfConfig::with_bounds(b, 0.02, 3.0)).unwrap();
+    let wall = Shape::Plane {
+        p: Point3::new(1.5, 0.0, 0.0),
+        n: -Vector3::x(),
+    };
+    let pose = look_at(Point3::new(0.0, 0.0, 0.2), Point3::new(1.5, 0.0, 0.2));
+    map.integrate(&frame(&[wall], pose, &intr(160, 120)))
+        .unwrap();
+    // The voxels around the camera centre are outside the frustum: start just in front.
+    let ray = Ray::new(Point3::new(0.05, 0.0, 0.2), Vector3::x()).unwrap();
+    let h = map.cast(&ray, 3.0, &StopRule::OccupiedOrUnknown);
+    assert_eq!(h.stop, RayStop::Occupied);
+    assert!((h.distance - 1.45).abs() < 0.03, "{h:?}");
+    let h = map.cast(&ray, 1.0, &StopRule::OccupiedOrUnknown);
+    assert_eq!(h.stop, RayStop::MaxRange);
+    assert_eq!(h.distance, 1.0);
+    // Looking sideways from the camera into unobserved space: unknown at once.
+    let side = Ray::new(Point3::new(0.0, 0.0, 0.2), -Vector3::x()).unwrap();
+    let h = map.cast(&side, 3.0, &StopRule::OccupiedOrUnknown);
+    assert_eq!(h.stop, RayStop::Unknown);
+    assert!(h.distance < 0.03);
+    // Unknown ignored outside the sphere: the ray goes on and leaves the map.
+    let far = [Sphere {
+        center: Point3::new(1.8, 0.9, 0.9),
+        radius: 0.05,
+    }];
+    let h = map.cast(&side, 3.0, &StopRule::OccupiedOrUnknownInside(&far));
+    assert_eq!(h.stop, RayStop::LeftMap);
+    assert!((h.distance - 0.2).abs() < 1e-6, "{h:?}");
+}

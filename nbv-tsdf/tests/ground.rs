@@ -1,0 +1,237 @@
+//! Derived maps (Section III-C, III-E) against brute-force definitions that
+//! read every voxel through `state`, on a fused scene with free regions, and
+//! a hand-built map with known cells.
+#![allow(clippy::unwrap_used)]
+
+mod common;
+
+use common::{frame, intr, look_at, Shape};
+use nbv_core::nalgebra::{Point2, Point3, Vector3};
+use nbv_core::{Aabb, FreeRegion, GroundMapParams, VolumeMap, VoxelState};
+use nbv_tsdf::{TsdfConfig, TsdfVolume, Voxel};
+
+fn fused() -> TsdfVolume {
+    let b = Aabb::new(Point3::new(-0.3, -1.0, 0.0), Point3::new(1.8, 1.0, 1.0)).unwrap();
+    let mut map = TsdfVolume::new(TsdfConfig::with_bounds(b, 0.02, 3.0)).unwrap();
+    let scene = [
+        Shape::Plane {
+            p: Point3::new(1.5, 0.0, 0.0),
+            n: -Vector3::x(),
+        },
+        Shape::Plane {
+            p: Point3::new(0.0, 0.0, 0.0),
+            n: Vector3::z(),
+        },
+        Shape::Box {
+            min: Point3::new(0.8, -0.5, 0.0),
+            max: Point3::new(1.1, -0.2, 0.4),
+        },
+        Shape::Sphere {
+            c: Point3::new(1.0, 0.3, 0.5),
+            r: 0.15,
+        },
+    ];
+    let k = intr(160, 120);
+    for (eye, at) in [
+        ([0.0, 0.0, 0.6], [1.5, 0.0, 0.3]),
+        ([0.1, 0.5, 0.7], [1.2, -0.3, 0.2]),
+        ([0.0, -0.5, 0.5], [1.0, 0.4, 0.3]),
+    ] {
+        map.integrate(&frame(
+            &scene,
+            look_at(Point3::from(eye), Point3::from(at)),
+            &k,
+        ))
+        .unwrap();
+    }
+    map
+}
+
+fn params() -> GroundMapParams {
+    GroundMapParams {
+        free_regions: vec![
+            FreeRegion::Cylinder {
+                center: Point2::new(0.0, 0.0),
+                radius: 0.2,
+                z_min: 0.0,
+                z_max: 1.0,
+            },
+            FreeRegion::Box(
+                Aabb::new(Point3::new(0.3, 0.3, 0.2), Point3::new(0.6, 0.8, 0.5)).unwrap(),
+            ),
+        ],
+        ..GroundMapParams::default()
+    }
+}
+
+/// Every voxel centre of the grid with its state (free regions count as empty).
+fn voxels(map: &TsdfVolume, p: &GroundMapParams) -> Vec<(Point3<f64>, VoxelState)> {
+    let d = map.dims();
+    let mut out = Vec::new();
+    for k in 0..d[2] {
+        for j in 0..d[1] {
+            for i in 0..d[0] {
+                let c = map.voxel_center(i as i64, j as i64, k as i64);
+                let s = if p.is_free_region(&c) {
+                    VoxelState::Empty
+                } else {
+                    map.state(c)
+                };
+                out.push((c, s));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn ground_maps_match_their_definition() {
+    let map = fused();
+    let p = params();
+    let g = map.ground_maps(&p).unwrap();
+    let (w, h) = (g.m2d.width, g.m2d.height);
+    let mut unk = vec![false; w * h];
+    let mut occ = vec![false; w * h];
+    for (c, s) in voxels(&map, &p) {
+        if c.z < p.z_min || c.z > p.z_max {
+            continue;
+        }
+        let (i, j) = g.m2d.cell_of(c.x, c.y).unwrap();
+        match s {
+            VoxelState::Unknown => unk[j * w + i] = true,
+            VoxelState::Occupied => occ[j * w + i] = true,
+            VoxelState::Empty => {}
+        }
+    }
+    let m2d: Vec<bool> = (0..w * h).map(|c| unk[c] || occ[c]).collect();
+    let mu: Vec<bool> = (0..w * h).map(|c| unk[c] && !occ[c]).collect();
+    assert_eq!(g.m2d.data, m2d);
+    assert_eq!(g.mu.data, mu);
+    assert_eq!(g.m2d_e, g.m2d.dilated(p.dilation));
+    // The scene has all three kinds of cells, and a frontier.
+    assert!(m2d.iter().any(|&b| !b) && mu.iter().any(|&b| b) && occ.iter().any(|&b| b));
+    assert!(!g.frontier.is_empty());
+    // The robot's cylinder is free.
+    let (ci, cj) = g.m2d.cell_of(0.0, 0.0).unwrap();
+    assert!(!g.m2d.get(ci, cj).unwrap());
+}
+
+#[test]
+fn collision_grid_matches_its_definition() {
+    let map = fused();
+    let p = params();
+    let cg = map.collision_grid(&p).unwrap();
+    let mut want = vec![false; cg.data.len()];
+    for (c, s) in voxels(&map, &p) {
+        if c.z < p.z_min || c.z > p.z_max || s == VoxelState::Empty {
+            continue;
+        }
+        let ijk = cg.cell_of(&c).unwrap();
+        want[cg.index(ijk[0], ijk[1], ijk[2])] = true;
+    }
+    assert_eq!(cg.data, want);
+    assert!(cg.count() > 0 && cg.count() < cg.data.len());
+    assert!((cg.origin.z - p.z_min).abs() < 1e-12);
+}
+
+#[test]
+fn unknown_in_sphere_matches_a_count_by_state() {
+    let map = fused();
+    for (c, r) in [
+        ([1.0, 0.3, 0.5], 0.3),
+        ([0.5, 0.0, 0.3], 0.25),
+        ([1.7, 0.9, 0.9], 0.5),
+        ([0.9, -0.35, 0.2], 0.07),
+    ] {
+        let c = Point3::from(c);
+        let want = voxels(&map, &GroundMapParams::default())
+            .iter()
+            .filter(|(v, s)| *s == VoxelState::Unknown && (v - c).norm_squared() < r * r)
+            .count();
+        assert_eq!(map.unknown_in_sphere(c, r), want, "sphere at {c} r {r}");
+    }
+    assert_eq!(
+        map.unknown_in_sphere(Point3::new(f64::NAN, 0.0, 0.0), 1.0),
+        0
+    );
+    assert_eq!(map.unknown_in_sphere(Point3::origin(), -1.0), 0);
+}
+
+#[test]
+fn hand_built_cells() {
+    let b = Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.5, 1.0)).unwrap();
+    let mut map = TsdfVolume::new(TsdfConfig::with_bounds(b, 0.01, 3.0)).unwrap();
+    let d = map.dims();
+    for k in 0..d[2] {
+        for j in 0..d[1] {
+            for i in 0..d[0] {
+                map.set_voxel(
+                    i,
+                    j,
+                    k,
+                    Voxel {
+                        tsdf: 32767,
+                        weight: 1,
+                    },
+                );
+            }
+        }
+    }
+    let set = |map: &mut TsdfVolume, p: [f64; 3], v: Voxel| {
+        let c = map.voxel_of(&Point3::from(p)).unwrap();
+        map.set_voxel(c[0] as usize, c[1] as usize, c[2] as usize, v);
+    };
+    set(
+        &mut map,
+        [0.27, 0.12, 0.5],
+        Voxel {
+            tsdf: -100,
+            weight: 1,
+        },
+    );
+    set(&mut map, [0.62, 0.33, 0.4], Voxel::default());
+    set(
+        &mut map,
+        [0.17, 0.17, 0.1],
+        Voxel {
+            tsdf: -100,
+            weight: 1,
+        },
+    ); // below z_min
+    set(&mut map, [0.87, 0.37, 0.9], Voxel::default()); // above z_max
+    let mut p = GroundMapParams::default();
+    let g = map.ground_maps(&p).unwrap();
+    assert_eq!((g.m2d.width, g.m2d.height), (20, 10));
+    assert_eq!(g.m2d.count(), 2);
+    assert!(*g.m2d.get(5, 2).unwrap() && !*g.mu.get(5, 2).unwrap());
+    assert!(*g.m2d.get(12, 6).unwrap() && *g.mu.get(12, 6).unwrap());
+    assert_eq!(g.mu.count(), 1);
+    assert_eq!(g.frontier, vec![(12, 6)]);
+    assert_eq!(g.m2d_e.count(), 26);
+    let cg = map.collision_grid(&p).unwrap();
+    assert_eq!(cg.count(), 2);
+    assert!(cg.occupied(5, 2, 7) && cg.occupied(12, 6, 5));
+    // A free region over the occupied voxel removes it from both maps.
+    p.free_regions.push(FreeRegion::Cylinder {
+        center: Point2::new(0.27, 0.12),
+        radius: 0.02,
+        z_min: 0.4,
+        z_max: 0.6,
+    });
+    let g = map.ground_maps(&p).unwrap();
+    assert_eq!(g.m2d.count(), 1);
+    assert_eq!(map.collision_grid(&p).unwrap().count(), 1);
+    // Bad parameters are errors.
+    p.z_min = 2.0;
+    assert!(map.ground_maps(&p).is_err());
+    let bad = GroundMapParams {
+        cell: 0.0,
+        ..Default::default()
+    };
+    assert!(map.collision_grid(&bad).is_err());
+    let tiny = GroundMapParams {
+        cell: 1e-7,
+        ..Default::default()
+    };
+    assert!(map.ground_maps(&tiny).is_err());
+}
