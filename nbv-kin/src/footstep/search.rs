@@ -1,0 +1,538 @@
+//! The search: weighted A* with ARA* anytime refinement over a lattice of
+//! footstep states.
+//!
+//! A state is the pair of feet after a step: the standing foot (the lattice
+//! key: leg, and its pose binned to `lattice_resolution` and
+//! `lattice_angle_bins`) and the foot before it, which is the state's
+//! predecessor. The successors of a state depend only on the standing foot,
+//! so duplicates are detected on it. Each stored node keeps its exact
+//! continuous pose and an immutable parent link; a cheaper path to a known
+//! lattice cell makes a new node rather than editing the old one, so every
+//! emitted step is exactly a step of the set (or an adjustment step) from
+//! its true predecessor.
+//!
+//! Successors of a state: the step set of the swing leg, plus one
+//! goal-directed adjustment step, the swing foot's goal pose relative to the
+//! standing foot clipped to the step limits (it lands exactly on the goal
+//! when the goal is within one step). A placement is kept when the foot
+//! rectangle is free, the chain of cells between the two foot centres is
+//! free, and the foot's cell is connected to the goal (finite heuristic).
+//! The goal is reached when both feet are within the tolerance of their goal
+//! poses.
+//!
+//! Budget: the expansion counts `max_expansions` (first plan) and
+//! `refine_expansions` (refinement) make the result a pure function of the
+//! input; the wall-time cap `time_cap` is only a safety net.
+
+use super::heuristic::{dijkstra, Item};
+use super::map::FootstepMap;
+use super::params::{FootstepParams, StepOffset};
+use super::types::{Footstep, FootstepError, FootstepPlan, Leg};
+use nbv_core::geom::wrap_angle;
+use nbv_core::{FeetPose, Grid2D};
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
+use std::time::Instant;
+
+/// Parent index of the two root nodes (the start feet).
+const NO_PARENT: u32 = u32::MAX;
+/// Check the wall clock every this many expansions.
+const CLOCK_EVERY: usize = 256;
+
+/// `b` expressed in the frame of `a`.
+#[inline]
+pub(crate) fn relative(a: &FeetPose, b: &FeetPose) -> StepOffset {
+    let (s, c) = a.theta.sin_cos();
+    let dx = b.x - a.x;
+    let dy = b.y - a.y;
+    StepOffset {
+        x: c * dx + s * dy,
+        y: -s * dx + c * dy,
+        theta: wrap_angle(b.theta - a.theta),
+    }
+}
+
+/// `a` composed with offset `o` (given in `a`'s frame).
+#[inline]
+pub(crate) fn compose(a: &FeetPose, o: &StepOffset) -> FeetPose {
+    let (s, c) = a.theta.sin_cos();
+    FeetPose {
+        x: a.x + c * o.x - s * o.y,
+        y: a.y + s * o.x + c * o.y,
+        theta: wrap_angle(a.theta + o.theta),
+    }
+}
+
+/// Mirror between the left-foot convention and the right foot.
+#[inline]
+fn mirror(o: &StepOffset) -> StepOffset {
+    StepOffset {
+        x: o.x,
+        y: -o.y,
+        theta: -o.theta,
+    }
+}
+
+/// The pose of `leg`'s foot centre when the feet midpoint is at `mid`.
+pub fn foot_of(mid: &FeetPose, leg: Leg, separation: f64) -> FeetPose {
+    compose(
+        mid,
+        &StepOffset::new(0.0, 0.5 * leg.side() * separation, 0.0),
+    )
+}
+
+/// The step from support foot `support` (leg `swing.other()`) to the swing
+/// foot pose `landing`, in the left-foot convention of
+/// [`StepOffset`](super::StepOffset).
+pub fn step_offset(support: &FeetPose, landing: &FeetPose, swing: Leg) -> StepOffset {
+    let r = relative(support, landing);
+    match swing {
+        Leg::Left => r,
+        Leg::Right => mirror(&r),
+    }
+}
+
+/// Multiplicative hasher for the packed lattice keys (deterministic, fast).
+#[derive(Default, Clone, Copy)]
+pub(crate) struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ b as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (v ^ (v >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    pose: FeetPose,
+    leg: Leg,
+    g: f64,
+    h: f64,
+    parent: u32,
+    key: u64,
+    /// ARA* iteration in which this lattice cell was expanded (0 = never).
+    closed: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Open {
+    f: f64,
+    h: f64,
+    n: u32,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, o: &Self) -> Ordering {
+        // Min-heap on f, then h, then creation order.
+        o.f.total_cmp(&self.f)
+            .then_with(|| o.h.total_cmp(&self.h))
+            .then_with(|| o.n.cmp(&self.n))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+/// Reusable scratch of the footstep search (heuristic grid, lattice index,
+/// node store, open list). Reusing one across queries avoids reallocating;
+/// results do not depend on what it held before.
+#[derive(Default)]
+pub struct FootstepWorkspace {
+    dist: Vec<f64>,
+    dheap: BinaryHeap<Item>,
+    nodes: Vec<Node>,
+    index: HashMap<u64, u32, BuildHasherDefault<KeyHasher>>,
+    open: BinaryHeap<Open>,
+    incons: Vec<u32>,
+    steps: [Vec<StepOffset>; 2],
+}
+
+/// The footstep planner (PlanWalkTo of Algorithm 1, Section III-E).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FootstepPlanner {
+    /// Step set, foot, tolerances, lattice, costs and budget.
+    pub params: FootstepParams,
+}
+
+/// Per-query constants of the search.
+struct Query<'m, 'g> {
+    map: &'m FootstepMap<'g>,
+    goal: [FeetPose; 2],
+    hscale: f64,
+    inv_res: f64,
+    bin: f64,
+    bins: i64,
+}
+
+#[inline]
+fn leg_ix(l: Leg) -> usize {
+    match l {
+        Leg::Left => 0,
+        Leg::Right => 1,
+    }
+}
+
+impl Query<'_, '_> {
+    #[inline]
+    fn key(&self, p: &FeetPose, leg: Leg) -> u64 {
+        let g = self.map.grid();
+        let ix = ((p.x - g.origin.x) * self.inv_res).floor() as i64;
+        let iy = ((p.y - g.origin.y) * self.inv_res).floor() as i64;
+        let ib = ((p.theta / self.bin).round() as i64).rem_euclid(self.bins);
+        ((leg_ix(leg) as u64) << 63)
+            | (((ib as u64) & 0xff) << 48)
+            | (((ix as u64) & 0xff_ffff) << 24)
+            | ((iy as u64) & 0xff_ffff)
+    }
+
+    /// Heuristic of a foot pose (infinite when its cell is not connected to the goal).
+    #[inline]
+    fn h(&self, p: &FeetPose, dist: &[f64]) -> f64 {
+        match self.map.grid().cell_of(p.x, p.y) {
+            Some((i, j)) => dist[self.map.grid().index(i, j)] * self.hscale,
+            None => f64::INFINITY,
+        }
+    }
+}
+
+impl FootstepPlanner {
+    /// A planner with the given parameters.
+    pub fn new(params: FootstepParams) -> Self {
+        Self { params }
+    }
+
+    /// Plans footsteps from the feet midpoint pose `start` to `goal` on
+    /// `occupied` (M2D^e, `true` = occupied; outside the grid counts as
+    /// occupied). Convenience for [`FootstepMap::new`] + [`Self::plan_on`]
+    /// with a fresh workspace.
+    pub fn plan(
+        &self,
+        occupied: &Grid2D<bool>,
+        start: FeetPose,
+        goal: FeetPose,
+    ) -> Result<FootstepPlan, FootstepError> {
+        let map = FootstepMap::new(occupied, &self.params)?;
+        self.plan_on(&map, start, goal, &mut FootstepWorkspace::default())
+    }
+
+    /// Whether both feet of the midpoint pose `mid` are free on `map`.
+    pub fn feet_free(&self, map: &FootstepMap<'_>, mid: &FeetPose) -> bool {
+        let s = self.params.separation;
+        map.foot_free(&foot_of(mid, Leg::Left, s)) && map.foot_free(&foot_of(mid, Leg::Right, s))
+    }
+
+    /// Plans on a prepared map, reusing `ws`. The map must have been
+    /// prepared with the same foot size as `self.params`.
+    pub fn plan_on(
+        &self,
+        map: &FootstepMap<'_>,
+        start: FeetPose,
+        goal: FeetPose,
+        ws: &mut FootstepWorkspace,
+    ) -> Result<FootstepPlan, FootstepError> {
+        let t0 = Instant::now();
+        let p = &self.params;
+        p.validate()?;
+        for (what, v) in [
+            ("start x", start.x),
+            ("start y", start.y),
+            ("start theta", start.theta),
+            ("goal x", goal.x),
+            ("goal y", goal.y),
+            ("goal theta", goal.theta),
+        ] {
+            if !v.is_finite() {
+                return Err(FootstepError::InvalidPose { what, value: v });
+            }
+        }
+        let grid = map.grid();
+        for (what, q) in [("start", &start), ("goal", &goal)] {
+            if !map.contains(q.x, q.y) {
+                return Err(FootstepError::OutOfMap {
+                    what,
+                    x: q.x,
+                    y: q.y,
+                    x_min: grid.origin.x,
+                    x_max: grid.origin.x + grid.width as f64 * grid.cell,
+                    y_min: grid.origin.y,
+                    y_max: grid.origin.y + grid.height as f64 * grid.cell,
+                });
+            }
+        }
+        let sep = p.separation;
+        let start_feet = [
+            foot_of(&start, Leg::Left, sep),
+            foot_of(&start, Leg::Right, sep),
+        ];
+        let goal_feet = [
+            foot_of(&goal, Leg::Left, sep),
+            foot_of(&goal, Leg::Right, sep),
+        ];
+        if !start_feet.iter().all(|f| map.foot_free(f)) {
+            return Err(FootstepError::StartInCollision);
+        }
+        if !goal_feet.iter().all(|f| map.foot_free(f)) {
+            return Err(FootstepError::GoalInCollision);
+        }
+        let near = |a: &FeetPose, b: &FeetPose| {
+            a.distance(b) <= p.goal_position_tolerance
+                && wrap_angle(a.theta - b.theta).abs() <= p.goal_angle_tolerance
+        };
+        if near(&start_feet[0], &goal_feet[0]) && near(&start_feet[1], &goal_feet[1]) {
+            return Ok(FootstepPlan {
+                steps: Vec::new(),
+                cost: 0.0,
+                expanded: 0,
+                weight: 1.0,
+            });
+        }
+
+        // Heuristic, once per query.
+        let mut seeds = [0usize; 2];
+        for (s, f) in seeds.iter_mut().zip(&goal_feet) {
+            // Free feet have their centre cell inside the grid.
+            let (i, j) = grid.cell_of(f.x, f.y).unwrap_or((0, 0));
+            *s = grid.index(i, j);
+        }
+        dijkstra(grid, &seeds, &mut ws.dist, &mut ws.dheap);
+        let q = Query {
+            map,
+            goal: goal_feet,
+            hscale: 1.0 + p.step_cost / p.max_advance().max(1e-6),
+            inv_res: 1.0 / p.lattice_resolution,
+            bin: std::f64::consts::TAU / p.lattice_angle_bins as f64,
+            bins: p.lattice_angle_bins as i64,
+        };
+
+        // Step sets per swing leg.
+        ws.steps[0].clear();
+        ws.steps[0].extend(p.steps.iter().copied());
+        ws.steps[1].clear();
+        ws.steps[1].extend(p.steps.iter().map(mirror));
+
+        ws.nodes.clear();
+        ws.index.clear();
+        ws.open.clear();
+        ws.incons.clear();
+        // Roots 0 (left) and 1 (right): the start feet as the "previous"
+        // foot of the start states 2 (standing on the right foot, left
+        // swings next) and 3 (standing on the left foot).
+        for (k, leg) in [Leg::Left, Leg::Right].into_iter().enumerate() {
+            ws.nodes.push(Node {
+                pose: start_feet[k],
+                leg,
+                g: 0.0,
+                h: 0.0,
+                parent: NO_PARENT,
+                key: u64::MAX,
+                closed: 0,
+            });
+        }
+        let mut any_start = false;
+        for (k, leg) in [Leg::Right, Leg::Left].into_iter().enumerate() {
+            let pose = start_feet[leg_ix(leg)];
+            let h = q.h(&pose, &ws.dist);
+            let key = q.key(&pose, leg);
+            let n = ws.nodes.len() as u32;
+            ws.nodes.push(Node {
+                pose,
+                leg,
+                g: 0.0,
+                h,
+                parent: k as u32,
+                key,
+                closed: 0,
+            });
+            if h.is_finite() {
+                ws.index.insert(key, n);
+                ws.open.push(Open {
+                    f: p.initial_weight * h,
+                    h,
+                    n,
+                });
+                any_start = true;
+            }
+        }
+        if !any_start {
+            return Err(FootstepError::NoPath);
+        }
+
+        let mut eps = p.initial_weight;
+        let mut iter = 1u32;
+        let mut expanded = 0usize;
+        let mut best_goal: Option<(f64, u32)> = None;
+        let mut first_at: Option<usize> = None;
+        let mut weight = f64::INFINITY;
+        let mut out_of_budget = false;
+        let mut timed_out = false;
+        'outer: loop {
+            // ImprovePath(eps).
+            loop {
+                let g_goal = best_goal.map_or(f64::INFINITY, |b| b.0);
+                let Some(top) = ws.open.peek().copied() else {
+                    break;
+                };
+                if top.f >= g_goal {
+                    break;
+                }
+                if expanded >= p.max_expansions
+                    || first_at.is_some_and(|f| expanded - f >= p.refine_expansions)
+                {
+                    out_of_budget = true;
+                    break 'outer;
+                }
+                if expanded % CLOCK_EVERY == 0 && t0.elapsed().as_secs_f64() > p.time_cap {
+                    timed_out = true;
+                    break 'outer;
+                }
+                ws.open.pop();
+                let n = top.n;
+                let node = ws.nodes[n as usize];
+                if ws.index.get(&node.key) != Some(&n) || node.closed == iter {
+                    continue;
+                }
+                ws.nodes[n as usize].closed = iter;
+                expanded += 1;
+                let swing = node.leg.other();
+                let si = leg_ix(swing);
+                let nsteps = ws.steps[si].len();
+                for s in 0..=nsteps {
+                    let (landing, off) = if s < nsteps {
+                        let o = ws.steps[si][s];
+                        (compose(&node.pose, &o), o)
+                    } else {
+                        // Adjustment step towards the swing foot's goal.
+                        let rel = step_offset(&node.pose, &q.goal[si], swing);
+                        let c = p.limits.clip(&rel);
+                        let o = match swing {
+                            Leg::Left => c,
+                            Leg::Right => mirror(&c),
+                        };
+                        (compose(&node.pose, &o), o)
+                    };
+                    let off_l = match swing {
+                        Leg::Left => off,
+                        Leg::Right => mirror(&off),
+                    };
+                    let g_new = node.g + p.step_cost_of(&off_l);
+                    if g_new >= best_goal.map_or(f64::INFINITY, |b| b.0) {
+                        continue;
+                    }
+                    let h = q.h(&landing, &ws.dist);
+                    if !h.is_finite() {
+                        continue;
+                    }
+                    let is_goal =
+                        near(&landing, &q.goal[si]) && near(&node.pose, &q.goal[leg_ix(node.leg)]);
+                    let key = q.key(&landing, swing);
+                    let old = if is_goal {
+                        None
+                    } else {
+                        match ws.index.get(&key) {
+                            Some(&o) if ws.nodes[o as usize].g <= g_new => continue,
+                            Some(&o) => Some(o),
+                            None => None,
+                        }
+                    };
+                    if !map.foot_free(&landing)
+                        || !map.segment_free(node.pose.x, node.pose.y, landing.x, landing.y)
+                    {
+                        continue;
+                    }
+                    let idx = ws.nodes.len() as u32;
+                    let closed = old.map_or(0, |o| ws.nodes[o as usize].closed);
+                    ws.nodes.push(Node {
+                        pose: landing,
+                        leg: swing,
+                        g: g_new,
+                        h,
+                        parent: n,
+                        key,
+                        closed,
+                    });
+                    if is_goal {
+                        best_goal = Some((g_new, idx));
+                        first_at.get_or_insert(expanded);
+                        continue;
+                    }
+                    ws.index.insert(key, idx);
+                    if closed == iter {
+                        ws.incons.push(idx);
+                    } else {
+                        ws.open.push(Open {
+                            f: g_new + eps * h,
+                            h,
+                            n: idx,
+                        });
+                    }
+                }
+            }
+            if best_goal.is_none() {
+                break;
+            }
+            weight = eps;
+            if eps <= 1.0 {
+                break;
+            }
+            // Next ARA* iteration: OPEN += INCONS, re-keyed with the smaller weight.
+            eps = (eps - p.weight_decrement).max(1.0);
+            iter += 1;
+            let mut items: Vec<u32> = ws.open.drain().map(|o| o.n).collect();
+            items.append(&mut ws.incons);
+            for n in items {
+                let node = &ws.nodes[n as usize];
+                if ws.index.get(&node.key) == Some(&n) {
+                    ws.open.push(Open {
+                        f: node.g + eps * node.h,
+                        h: node.h,
+                        n,
+                    });
+                }
+            }
+        }
+
+        let elapsed_s = t0.elapsed().as_secs_f64();
+        let Some((cost, last)) = best_goal else {
+            return Err(if out_of_budget || timed_out {
+                FootstepError::BudgetExhausted {
+                    expanded,
+                    elapsed_s,
+                }
+            } else {
+                FootstepError::NoPath
+            });
+        };
+        let mut steps = Vec::new();
+        let mut k = last;
+        // Nodes 0..4 are the roots and the start states: not steps.
+        while k >= 4 {
+            let node = &ws.nodes[k as usize];
+            steps.push(Footstep {
+                leg: node.leg,
+                pose: node.pose,
+            });
+            k = node.parent;
+        }
+        steps.reverse();
+        Ok(FootstepPlan {
+            steps,
+            cost,
+            expanded,
+            weight,
+        })
+    }
+}
