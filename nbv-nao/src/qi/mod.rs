@@ -1,1 +1,50 @@
 //! A client of the qi messaging protocol that NAOqi speaks (issue 9).
+//!
+//! NAOqi (the NAO's middleware) is reached over TCP, port 9559, with libqi's
+//! binary protocol; no crate on the registry speaks it, so this module
+//! implements the client side from libqi's wire format
+//! (`shared/reference/nao.md`, cross-checked against libqi 3.1.5 itself, the
+//! PyPI package `qi`, by the integration tests in `nbv-nao/tests/qi_*.rs`):
+//!
+//! - [`message`]: the 28-byte header and message framing;
+//! - [`signature`]: type signatures (`"(sI[f])"`, `"{sm}"`, ...);
+//! - [`value`]: values and their (de)serialization driven by a signature,
+//!   with every length validated before allocation;
+//! - [`meta`]: meta-objects and overload resolution;
+//! - [`client`]: [`Session`] (connection, authentication handshake,
+//!   ServiceDirectory, reconnection) and [`ServiceProxy`] (calls by name with
+//!   the signature checked before sending, per-call timeouts, typed errors);
+//! - [`json`]: JSON <-> value conversion by signature (for `qicli`).
+//!
+//! ```no_run
+//! use nbv_nao::qi::{ClientConfig, Session, Value};
+//! # fn main() -> Result<(), nbv_nao::qi::QiError> {
+//! let session = Session::connect("tcp://127.0.0.1:9559", ClientConfig::default())?;
+//! let motion = session.service("ALMotion")?;
+//! motion.call("wakeUp", &[])?;
+//! let pos = motion.call("getRobotPosition", &[Value::Bool(false)])?;
+//! println!("odometry {:?}", pos);
+//! # Ok(()) }
+//! ```
+//!
+//! Blocking std::net sockets with one reader thread per connection; no
+//! async runtime. TLS (NAOqi 2.9, `tcps://HOST:9503`, `auth_user` /
+//! `auth_token`) is behind the cargo feature `tls`.
+
+pub mod client;
+pub mod error;
+pub mod json;
+pub mod message;
+pub mod meta;
+pub mod signature;
+pub mod transport;
+pub mod value;
+
+pub use client::{ClientConfig, Connection, ServiceInfo, ServiceProxy, Session};
+pub use error::QiError;
+pub use json::{json_to_value, value_to_json};
+pub use message::{Header, Message, MessageType};
+pub use meta::{MetaMethod, MetaObject};
+pub use signature::Signature;
+pub use transport::Endpoint;
+pub use value::{ObjectRef, Reader, Value};

@@ -1,0 +1,126 @@
+//! Test harness: runs `fake_naoqi.py` (the real libqi, PyPI package `qi`)
+//! as a subprocess on a free loopback port.
+//!
+//! The Python interpreter is `$NBV_QI_PYTHON`, else `<repo>/.venv-qi/bin/python`
+//! (made by `.ci/snippets/qi.sh`). When it is missing the tests print why and
+//! pass without running, unless `NBV_REQUIRE_QI=1` (then they fail).
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader};
+use std::net::TcpListener;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// A running fake NAOqi.
+pub struct FakeNaoqi {
+    child: Option<Child>,
+    /// Its loopback port.
+    pub port: u16,
+    /// `tcp://127.0.0.1:PORT`.
+    pub url: String,
+}
+
+fn python() -> Option<PathBuf> {
+    if let Ok(p) = std::env::var("NBV_QI_PYTHON") {
+        return Some(PathBuf::from(p));
+    }
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.venv-qi/bin/python");
+    p.exists().then_some(p)
+}
+
+fn script() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fake_naoqi/fake_naoqi.py")
+}
+
+/// A port that was free a moment ago.
+pub fn free_port() -> u16 {
+    let l = TcpListener::bind("127.0.0.1:0").expect("bind an ephemeral loopback port");
+    l.local_addr().expect("local addr").port()
+}
+
+impl FakeNaoqi {
+    /// Starts the fake on a free port; `None` (with a message) when the
+    /// venv is missing and `NBV_REQUIRE_QI` is not set.
+    pub fn start(test: &str) -> Option<Self> {
+        let Some(_) = python() else {
+            if std::env::var("NBV_REQUIRE_QI").is_ok_and(|v| v == "1") {
+                panic!("{test}: NBV_REQUIRE_QI=1 but no libqi venv (run .ci/snippets/qi.sh)");
+            }
+            eprintln!(
+                "SKIPPED {test}: no libqi Python venv at .venv-qi (run .ci/snippets/qi.sh, or set NBV_QI_PYTHON)"
+            );
+            return None;
+        };
+        for _ in 0..3 {
+            if let Some(f) = Self::start_on(free_port()) {
+                return Some(f);
+            }
+        }
+        panic!("{test}: the fake NAOqi did not start (see its stderr above)");
+    }
+
+    /// Starts the fake on `port`; `None` when it does not report READY within 30 s.
+    pub fn start_on(port: u16) -> Option<Self> {
+        let py = python()?;
+        let mut child = Command::new(py)
+            .arg(script())
+            .arg(port.to_string())
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn the fake NAOqi");
+        let out = child.stdout.take().expect("piped stdout");
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(out).lines() {
+                let Ok(line) = line else { break };
+                if line.starts_with("READY") {
+                    let _ = tx.send(());
+                }
+            }
+        });
+        let ok = rx.recv_timeout(Duration::from_secs(30)).is_ok();
+        let mut f = FakeNaoqi {
+            child: Some(child),
+            port,
+            url: format!("tcp://127.0.0.1:{port}"),
+        };
+        if !ok {
+            f.kill();
+            return None;
+        }
+        Some(f)
+    }
+
+    /// Kills the process and waits for it.
+    pub fn kill(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+
+    /// Waits (bounded) for the process to exit by itself; returns its code.
+    pub fn wait_exit(&mut self, timeout: Duration) -> Option<i32> {
+        let t0 = Instant::now();
+        while t0.elapsed() < timeout {
+            if let Some(c) = self.child.as_mut() {
+                if let Ok(Some(st)) = c.try_wait() {
+                    self.child = None;
+                    return st.code();
+                }
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        None
+    }
+}
+
+impl Drop for FakeNaoqi {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
