@@ -69,35 +69,59 @@ fn around_a_wall() {
     assert!(max_y > 2.2, "max y {max_y}");
 }
 
-/// A wall across the room with a gap of `gap` metres (in a 5 cm grid).
-fn gap_map(gap: f64) -> nbv_core::Grid2D<bool> {
-    let mut g = floor(2.4, 1.6, 0.05);
+/// A `w x 1.6` m room at 5 cm cells with a 0.1 m thick wall across
+/// `x = wall_x` that leaves a gap of `gap` metres of free cells at `y = 0.8`.
+fn gap_map(w: f64, wall_x: f64, gap: f64) -> nbv_core::Grid2D<bool> {
+    let mut g = floor(w, 1.6, 0.05);
     let c = 0.8;
-    block(&mut g, 1.15, 0.0, 1.25, c - gap / 2.0 - 0.01);
-    block(&mut g, 1.15, c + gap / 2.0 + 0.01, 1.25, 1.6);
+    block(
+        &mut g,
+        wall_x - 0.05,
+        0.0,
+        wall_x + 0.05,
+        c - gap / 2.0 - 0.01,
+    );
+    block(
+        &mut g,
+        wall_x - 0.05,
+        c + gap / 2.0 + 0.01,
+        wall_x + 0.05,
+        1.6,
+    );
     g
 }
 
 #[test]
 fn a_passage_the_body_fits_through() {
     // 0.30 m of free cells: the feet (0.183 m side by side) fit.
-    let g = gap_map(0.30);
+    let g = gap_map(2.4, 1.2, 0.30);
     let planner = FootstepPlanner::default();
     let (s, t) = (FeetPose::new(0.5, 0.8, 0.0), FeetPose::new(1.9, 0.8, 0.0));
     let plan = planner.plan(&g, s, t).unwrap();
     check_plan(&g, &planner.params, s, t, &plan);
+    // It goes through the gap.
+    assert!(plan
+        .steps
+        .iter()
+        .any(|st| (st.pose.x - 1.2).abs() < 0.06 && (st.pose.y - 0.8).abs() < 0.15));
 }
 
 #[test]
 fn a_passage_the_body_does_not_fit_through() {
-    // 0.10 m of free cells: one foot (0.088 m wide) would fit, both never.
-    let g = gap_map(0.10);
+    // 0.10 m of free cells: one foot (0.088 m wide) fits, two feet never.
+    // The gap is connected on the map, so only an exhaustive search of the
+    // (small) start room proves it: NoPath, not a spent budget.
+    let g = gap_map(1.4, 0.7, 0.10);
     let planner = FootstepPlanner::default();
-    let (s, t) = (FeetPose::new(0.5, 0.8, 0.0), FeetPose::new(1.9, 0.8, 0.0));
+    let (s, t) = (FeetPose::new(0.3, 0.8, 0.0), FeetPose::new(1.1, 0.8, 0.0));
     match planner.plan(&g, s, t) {
         Err(FootstepError::NoPath) => {}
         other => panic!("expected NoPath, got {other:?}"),
     }
+    // The same room with a 0.30 m gap is passable.
+    let g = gap_map(1.4, 0.7, 0.30);
+    let plan = planner.plan(&g, s, t).unwrap();
+    check_plan(&g, &planner.params, s, t, &plan);
 }
 
 #[test]
@@ -246,4 +270,34 @@ fn first_steps_alternate_from_either_leg() {
         )
         .unwrap();
     assert_eq!(plan.steps.first().map(|s| s.leg), Some(Leg::Right));
+}
+
+#[test]
+#[ignore = "timing probe, run by hand with --nocapture"]
+fn timing_probe() {
+    let g = gap_map(1.4, 0.7, 0.10);
+    let planner = FootstepPlanner::default();
+    let (s, t) = (FeetPose::new(0.3, 0.8, 0.0), FeetPose::new(1.1, 0.8, 0.0));
+    let t0 = std::time::Instant::now();
+    let r = planner.plan(&g, s, t);
+    println!(
+        "narrow: {:?} in {:?}",
+        r.as_ref().map(|p| p.expanded),
+        t0.elapsed()
+    );
+    let mut g = floor(20.0, 20.0, 0.05);
+    block(&mut g, 8.0, 5.0, 8.5, 15.0);
+    block(&mut g, 12.0, 0.0, 12.5, 9.0);
+    let t0 = std::time::Instant::now();
+    let r = planner.plan(
+        &g,
+        FeetPose::new(5.0, 10.0, 0.0),
+        FeetPose::new(15.0, 10.0, 0.0),
+    );
+    println!(
+        "20m: {:?} in {:?}",
+        r.as_ref()
+            .map(|p| (p.expanded, p.steps.len(), p.cost, p.weight)),
+        t0.elapsed()
+    );
 }

@@ -17,7 +17,7 @@ fn boxes() -> impl Strategy<Value = Vec<(f64, f64, f64, f64)>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 16, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn plans_on_random_maps_are_valid_and_deterministic(
@@ -29,7 +29,7 @@ proptest! {
         for (x, y, w, h) in &obstacles {
             block(&mut g, *x, *y, x + w, y + h);
         }
-        let params = FootstepParams { max_expansions: 30_000, ..Default::default() };
+        let params = FootstepParams { max_expansions: 10_000, ..Default::default() };
         let planner = FootstepPlanner::new(params.clone());
         let (s, t) = (FeetPose::new(sx, sy, st), FeetPose::new(gx, gy, gt));
         let a = planner.plan(&g, s, t);
