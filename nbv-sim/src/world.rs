@@ -96,6 +96,27 @@ struct WorldObject {
     name: String,
     shape: SharedShape,
     pose: Isometry3<f64>,
+    /// A triangle mesh: intersection tests see only its surface.
+    is_mesh: bool,
+}
+
+impl WorldObject {
+    /// Exact contact of a posed shape with this object. For a mesh, a shape
+    /// that misses the surface still touches when its origin lies inside a
+    /// closed (oriented) mesh.
+    fn touched_by(&self, pose: &Isometry3<f64>, shape: &dyn Shape) -> Result<bool, SimError> {
+        let hit =
+            parry3d_f64::query::intersection_test(pose, shape, &self.pose, self.shape.as_ref())
+                .map_err(|_| SimError::Unsupported {
+                    query: "intersection_test",
+                    detail: self.name.clone(),
+                })?;
+        Ok(hit
+            || (self.is_mesh
+                && self
+                    .shape
+                    .contains_point(&self.pose, &Point3::from(pose.translation.vector))))
+    }
 }
 
 /// The scene's true geometry, ready for ray casting and contact tests.
@@ -148,6 +169,7 @@ impl World {
                 name: obj.name.clone(),
                 shape,
                 pose,
+                is_mesh: matches!(obj.geometry, crate::scene::Geometry::Mesh(_)),
             });
         }
         let aabbs: Vec<PAabb> = objects
@@ -437,7 +459,7 @@ impl World {
             hits.sort_unstable();
             for i in hits {
                 let o = &self.objects[i as usize];
-                if self.intersects(pose, shape.as_ref(), &o.pose, o.shape.as_ref(), &o.name)? {
+                if o.touched_by(pose, shape.as_ref())? {
                     out.push(Contact {
                         shape: k,
                         object: o.name.clone(),
@@ -476,7 +498,7 @@ impl World {
         hits.sort_unstable();
         for i in hits {
             let o = &self.objects[i as usize];
-            if self.intersects(pose, shape, &o.pose, o.shape.as_ref(), &o.name)? {
+            if o.touched_by(pose, shape)? {
                 return Ok(Some(o.name.clone()));
             }
         }
@@ -523,7 +545,10 @@ impl World {
         let mut eval = |shape: &dyn Shape, pose: &Isometry3<f64>| {
             let proj = shape.project_point(pose, &p, false);
             let d = (proj.point - p).norm();
-            let s = if proj.is_inside { -d } else { d };
+            // Triangle meshes answer `is_inside` only through `contains_point`
+            // (pseudo-normals of an oriented mesh).
+            let inside = proj.is_inside || shape.contains_point(pose, &p);
+            let s = if inside { -d } else { d };
             if s < best {
                 best = s;
             }

@@ -259,6 +259,60 @@ fn meshes_load_relative_to_the_scene_file() {
         )
         .unwrap();
     assert!((hit.toi - 1.5).abs() < 1e-9);
+    // The same cube as a binary PLY gives the same hit.
+    let mut ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\nelement face 6\nproperty list uchar int vertex_indices\nend_header\n".to_vec();
+    for v in [
+        [0f32, 0., 0.],
+        [1., 0., 0.],
+        [1., 1., 0.],
+        [0., 1., 0.],
+        [0., 0., 1.],
+        [1., 0., 1.],
+        [1., 1., 1.],
+        [0., 1., 1.],
+    ] {
+        for c in v {
+            ply.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for f in [
+        [0i32, 3, 2, 1],
+        [4, 5, 6, 7],
+        [0, 1, 5, 4],
+        [1, 2, 6, 5],
+        [2, 3, 7, 6],
+        [3, 0, 4, 7],
+    ] {
+        ply.push(4);
+        for i in f {
+            ply.extend_from_slice(&i.to_le_bytes());
+        }
+    }
+    std::fs::write(dir.join("meshes/cube.ply"), &ply).unwrap();
+    std::fs::write(dir.join("s3.toml"), scene.replace("cube.obj", "cube.ply")).unwrap();
+    let s3 = Scene::from_file(dir.join("s3.toml")).unwrap();
+    let w3 = nbv_sim::World::new(&s3).unwrap();
+    let hit3 = w3
+        .cast_ray(
+            nalgebra::Point3::new(1.25, 1.25, 2.0),
+            -nalgebra::Vector3::z(),
+            5.0,
+            &[],
+        )
+        .unwrap();
+    assert!((hit3.toi - 1.5).abs() < 1e-9);
+    // A closed mesh knows its inside, for distances and for contacts.
+    assert!(w3.signed_distance(nalgebra::Point3::new(1.25, 1.25, 0.25)) < 0.0);
+    let inner = vec![(
+        nalgebra::Isometry3::translation(1.25, 1.25, 0.25),
+        parry3d_f64::shape::SharedShape::ball(0.05),
+    )];
+    assert_eq!(w3.first_contact(&inner).as_deref(), Some("cube"));
+    let outer = vec![(
+        nalgebra::Isometry3::translation(1.25, 1.25, 0.65),
+        parry3d_f64::shape::SharedShape::ball(0.05),
+    )];
+    assert_eq!(w3.first_contact(&outer), None);
     // A broken mesh names the mesh line.
     std::fs::write(dir.join("meshes/bad.obj"), "v 0 0 0\nf 1 2 3\n").unwrap();
     std::fs::write(dir.join("s2.toml"), scene.replace("cube.obj", "bad.obj")).unwrap();
