@@ -1,0 +1,760 @@
+//! The robot model: links, joints, mimic coupling, limits, inertials and
+//! collision geometry, loaded from a URDF with urdf-rs (Section III-A: the
+//! whole-body movement primitives are computed on this tree).
+//!
+//! Conventions. Links keep the URDF's declaration order (`link_names`).
+//! Joints are stored in a topological order (parents before children) for
+//! forward kinematics. The joint vector `q` holds only the *independent*
+//! movable joints (revolute, continuous, prismatic without `<mimic>`), in the
+//! URDF's declaration order (`joint_names`); a mimic joint's position is
+//! `multiplier * q[source] + offset` (the NAO's two HipYawPitch joints share
+//! one motor). Fixed joints carry no coordinate. Floating, planar and
+//! spherical joints are rejected: the floating base of a humanoid is
+//! [`crate::Configuration::base`], not a joint.
+
+use crate::error::KinError;
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Limits of an independent joint: position (rad or m) and speed (rad/s or m/s).
+/// A continuous joint has infinite position limits.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct JointLimits {
+    /// Lower position limit, rad (revolute) or m (prismatic).
+    pub lower: f64,
+    /// Upper position limit, rad or m.
+    pub upper: f64,
+    /// Maximum speed, rad/s or m/s (0 when the URDF gives none).
+    pub velocity: f64,
+}
+
+impl JointLimits {
+    /// Whether `x` lies in `[lower - tol, upper + tol]`.
+    pub fn contains(&self, x: f64, tol: f64) -> bool {
+        x >= self.lower - tol && x <= self.upper + tol
+    }
+    /// `x` clamped into the limits.
+    pub fn clamp(&self, x: f64) -> f64 {
+        x.max(self.lower).min(self.upper)
+    }
+}
+
+/// Joint types the model supports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointKind {
+    /// Rotation about `axis` within limits.
+    Revolute,
+    /// Rotation about `axis` without limits.
+    Continuous,
+    /// Translation along `axis` within limits.
+    Prismatic,
+    /// Rigid attachment, no coordinate.
+    Fixed,
+}
+
+/// Collision geometry of a link, in the URDF's conventions (cylinders and
+/// capsules along their local z axis). urdf-rs 0.10 parses `<capsule
+/// radius length>` (the urdfdom extension: `length` is the distance between
+/// the two hemisphere centres) so capsules are supported directly.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Geometry {
+    /// Box with full edge lengths, metres.
+    Box {
+        /// Edge lengths along x, y, z, metres.
+        size: [f64; 3],
+    },
+    /// Cylinder along z, centred on the origin.
+    Cylinder {
+        /// Radius, metres.
+        radius: f64,
+        /// Full length along z, metres.
+        length: f64,
+    },
+    /// Sphere centred on the origin.
+    Sphere {
+        /// Radius, metres.
+        radius: f64,
+    },
+    /// Capsule along z, centred on the origin.
+    Capsule {
+        /// Radius, metres.
+        radius: f64,
+        /// Distance between the hemisphere centres, metres.
+        length: f64,
+    },
+}
+
+impl Geometry {
+    /// Radius of the smallest origin-centred sphere enclosing the geometry, metres.
+    pub fn bounding_radius(&self) -> f64 {
+        match *self {
+            Geometry::Box { size } => {
+                0.5 * (size[0].powi(2) + size[1].powi(2) + size[2].powi(2)).sqrt()
+            }
+            Geometry::Cylinder { radius, length } => {
+                (radius * radius + 0.25 * length * length).sqrt()
+            }
+            Geometry::Sphere { radius } => radius,
+            Geometry::Capsule { radius, length } => radius + 0.5 * length,
+        }
+    }
+}
+
+/// One collision element of a link: geometry placed at `origin` in the link frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionGeometry {
+    /// Pose of the geometry in the link frame.
+    pub origin: Isometry3<f64>,
+    /// The primitive.
+    pub geometry: Geometry,
+}
+
+/// A link of the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    /// URDF name.
+    pub name: String,
+    /// The joint whose child this link is (index into [`RobotModel::joints`]); `None` for the root.
+    pub parent_joint: Option<usize>,
+    /// Mass, kg (0 without `<inertial>`).
+    pub mass: f64,
+    /// Centre of mass in the link frame, metres.
+    pub com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, expressed in the link frame, kg m^2.
+    pub inertia: Matrix3<f64>,
+    /// Collision elements.
+    pub collisions: Vec<CollisionGeometry>,
+}
+
+/// How a movable joint's position follows the joint vector `q`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointCoordinate {
+    /// Index into `q` (the independent joint; itself for a non-mimic joint).
+    pub index: usize,
+    /// Position = `multiplier * q[index] + offset` (1 for a non-mimic joint).
+    pub multiplier: f64,
+    /// Offset, rad or m (0 for a non-mimic joint).
+    pub offset: f64,
+}
+
+/// A joint of the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// URDF name.
+    pub name: String,
+    /// Type.
+    pub kind: JointKind,
+    /// Parent link index.
+    pub parent: usize,
+    /// Child link index.
+    pub child: usize,
+    /// Pose of the joint frame in the parent link frame (`<origin>`).
+    pub origin: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// The joint's own URDF limits.
+    pub limits: JointLimits,
+    /// Coordinate in `q` (`None` for a fixed joint).
+    pub coordinate: Option<JointCoordinate>,
+}
+
+/// A robot loaded from a URDF: the kinematic tree, masses and collision
+/// primitives. Immutable after loading; share it by reference.
+#[derive(Debug, Clone)]
+pub struct RobotModel {
+    name: String,
+    links: Vec<Link>,
+    /// Topological order (parent link's joint before child's).
+    joints: Vec<Joint>,
+    joint_names: Vec<String>,
+    link_names: Vec<String>,
+    /// Independent joint index -> index into `joints`.
+    independent: Vec<usize>,
+    /// Own limits of each independent joint.
+    limits: Vec<JointLimits>,
+    /// Limits of each independent joint intersected with those its mimic followers impose.
+    effective: Vec<JointLimits>,
+    root: usize,
+    total_mass: f64,
+    link_lookup: HashMap<String, usize>,
+    joint_lookup: HashMap<String, usize>,
+}
+
+fn finite3(name: &str, what: &'static str, v: &[f64; 3]) -> Result<(), KinError> {
+    for &x in v {
+        if !x.is_finite() {
+            return Err(KinError::InvalidValue {
+                name: name.to_string(),
+                what,
+                value: x,
+                expected: "a finite number",
+            });
+        }
+    }
+    Ok(())
+}
+
+fn pose_of(name: &str, p: &urdf_rs::Pose) -> Result<Isometry3<f64>, KinError> {
+    finite3(name, "origin xyz", &p.xyz.0)?;
+    finite3(name, "origin rpy", &p.rpy.0)?;
+    Ok(Isometry3::from_parts(
+        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
+        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
+    ))
+}
+
+fn positive(name: &str, what: &'static str, v: f64) -> Result<f64, KinError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(KinError::InvalidValue {
+            name: name.to_string(),
+            what,
+            value: v,
+            expected: "finite and > 0",
+        })
+    }
+}
+
+fn geometry_of(link: &str, g: &urdf_rs::Geometry) -> Result<Geometry, KinError> {
+    Ok(match g {
+        urdf_rs::Geometry::Box { size } => Geometry::Box {
+            size: [
+                positive(link, "box size", size[0])?,
+                positive(link, "box size", size[1])?,
+                positive(link, "box size", size[2])?,
+            ],
+        },
+        urdf_rs::Geometry::Cylinder { radius, length } => Geometry::Cylinder {
+            radius: positive(link, "cylinder radius", *radius)?,
+            length: positive(link, "cylinder length", *length)?,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere {
+            radius: positive(link, "sphere radius", *radius)?,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            let length = if length.is_finite() && *length >= 0.0 {
+                *length
+            } else {
+                return Err(KinError::InvalidValue {
+                    name: link.to_string(),
+                    what: "capsule length",
+                    value: *length,
+                    expected: "finite and >= 0",
+                });
+            };
+            Geometry::Capsule {
+                radius: positive(link, "capsule radius", *radius)?,
+                length,
+            }
+        }
+        urdf_rs::Geometry::Mesh { filename, .. } => {
+            return Err(KinError::MeshGeometry {
+                link: link.to_string(),
+                filename: filename.clone(),
+            })
+        }
+    })
+}
+
+impl RobotModel {
+    /// Parses a URDF document.
+    pub fn from_urdf_str(xml: &str) -> Result<Self, KinError> {
+        let robot = urdf_rs::read_from_string(xml).map_err(|e| KinError::Parse {
+            message: e.to_string(),
+        })?;
+        Self::from_urdf(&robot)
+    }
+
+    /// Reads and parses a URDF file.
+    pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self, KinError> {
+        let path = path.as_ref();
+        let xml = std::fs::read_to_string(path).map_err(|e| KinError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_urdf_str(&xml)
+    }
+
+    /// Builds the model from an already parsed urdf-rs robot.
+    pub fn from_urdf(robot: &urdf_rs::Robot) -> Result<Self, KinError> {
+        // Links.
+        let mut links = Vec::with_capacity(robot.links.len());
+        let mut link_lookup = HashMap::new();
+        for l in &robot.links {
+            if link_lookup.insert(l.name.clone(), links.len()).is_some() {
+                return Err(KinError::Cycle {
+                    joint: String::from("(none)"),
+                    link: l.name.clone(),
+                });
+            }
+            let inertial = &l.inertial;
+            let mass = inertial.mass.value;
+            if !mass.is_finite() || mass < 0.0 {
+                return Err(KinError::InvalidValue {
+                    name: l.name.clone(),
+                    what: "mass",
+                    value: mass,
+                    expected: "finite and >= 0",
+                });
+            }
+            let frame = pose_of(&l.name, &inertial.origin)?;
+            let i = &inertial.inertia;
+            let local = Matrix3::new(
+                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+            );
+            if local.iter().any(|x| !x.is_finite()) {
+                return Err(KinError::InvalidValue {
+                    name: l.name.clone(),
+                    what: "inertia",
+                    value: f64::NAN,
+                    expected: "finite entries",
+                });
+            }
+            let r = frame.rotation.to_rotation_matrix();
+            let inertia = r.matrix() * local * r.matrix().transpose();
+            let mut collisions = Vec::with_capacity(l.collision.len());
+            for c in &l.collision {
+                collisions.push(CollisionGeometry {
+                    origin: pose_of(&l.name, &c.origin)?,
+                    geometry: geometry_of(&l.name, &c.geometry)?,
+                });
+            }
+            links.push(Link {
+                name: l.name.clone(),
+                parent_joint: None,
+                mass,
+                com: frame.translation.vector,
+                inertia,
+                collisions,
+            });
+        }
+        if links.is_empty() {
+            return Err(KinError::Root {
+                count: 0,
+                links: Vec::new(),
+            });
+        }
+
+        // Joints in declaration order first.
+        let mut raw: Vec<Joint> = Vec::with_capacity(robot.joints.len());
+        let mut child_of: Vec<Option<usize>> = vec![None; links.len()];
+        let mut joint_lookup_raw = HashMap::new();
+        for (ji, j) in robot.joints.iter().enumerate() {
+            let kind = match j.joint_type {
+                urdf_rs::JointType::Revolute => JointKind::Revolute,
+                urdf_rs::JointType::Continuous => JointKind::Continuous,
+                urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+                urdf_rs::JointType::Fixed => JointKind::Fixed,
+                ref other => {
+                    return Err(KinError::UnsupportedJoint {
+                        joint: j.name.clone(),
+                        kind: format!("{other:?}").to_lowercase(),
+                    })
+                }
+            };
+            let find = |name: &str| {
+                link_lookup
+                    .get(name)
+                    .copied()
+                    .ok_or_else(|| KinError::MissingLink {
+                        joint: j.name.clone(),
+                        link: name.to_string(),
+                    })
+            };
+            let parent = find(&j.parent.link)?;
+            let child = find(&j.child.link)?;
+            if parent == child {
+                return Err(KinError::Cycle {
+                    joint: j.name.clone(),
+                    link: j.child.link.clone(),
+                });
+            }
+            if child_of[child].is_some() {
+                return Err(KinError::Cycle {
+                    joint: j.name.clone(),
+                    link: j.child.link.clone(),
+                });
+            }
+            child_of[child] = Some(ji);
+            if joint_lookup_raw.insert(j.name.clone(), ji).is_some() {
+                return Err(KinError::InvalidValue {
+                    name: j.name.clone(),
+                    what: "joint name (declared twice)",
+                    value: f64::NAN,
+                    expected: "unique joint names",
+                });
+            }
+            finite3(&j.name, "axis", &j.axis.xyz.0)?;
+            let axis_v = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+            let axis = if kind == JointKind::Fixed {
+                Unit::try_new(axis_v, 1e-12).unwrap_or_else(Vector3::x_axis)
+            } else {
+                Unit::try_new(axis_v, 1e-12).ok_or_else(|| KinError::InvalidValue {
+                    name: j.name.clone(),
+                    what: "axis norm",
+                    value: axis_v.norm(),
+                    expected: "> 0",
+                })?
+            };
+            let limits = match kind {
+                JointKind::Continuous => JointLimits {
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    velocity: j.limit.velocity.max(0.0),
+                },
+                JointKind::Fixed => JointLimits {
+                    lower: 0.0,
+                    upper: 0.0,
+                    velocity: 0.0,
+                },
+                _ => {
+                    let (lo, hi) = (j.limit.lower, j.limit.upper);
+                    if lo.is_nan() || hi.is_nan() || lo > hi {
+                        return Err(KinError::InvalidValue {
+                            name: j.name.clone(),
+                            what: "limit upper - lower",
+                            value: hi - lo,
+                            expected: ">= 0 (lower <= upper)",
+                        });
+                    }
+                    JointLimits {
+                        lower: lo,
+                        upper: hi,
+                        velocity: if j.limit.velocity.is_finite() {
+                            j.limit.velocity.max(0.0)
+                        } else {
+                            0.0
+                        },
+                    }
+                }
+            };
+            raw.push(Joint {
+                name: j.name.clone(),
+                kind,
+                parent,
+                child,
+                origin: pose_of(&j.name, &j.origin)?,
+                axis,
+                limits,
+                coordinate: None,
+            });
+        }
+
+        // Root.
+        let roots: Vec<usize> = (0..links.len())
+            .filter(|&l| child_of[l].is_none())
+            .collect();
+        if roots.len() != 1 {
+            if roots.is_empty() {
+                // Every link has a parent: there is a loop.
+                let j = &raw[0];
+                return Err(KinError::Cycle {
+                    joint: j.name.clone(),
+                    link: links[j.child].name.clone(),
+                });
+            }
+            return Err(KinError::Root {
+                count: roots.len(),
+                links: roots
+                    .iter()
+                    .take(8)
+                    .map(|&l| links[l].name.clone())
+                    .collect(),
+            });
+        }
+        let root = roots[0];
+
+        // Topological order: depth-first from the root, children in declaration order.
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
+        for (ji, j) in raw.iter().enumerate() {
+            children[j.parent].push(ji);
+        }
+        let mut order = Vec::with_capacity(raw.len());
+        let mut stack: Vec<usize> = children[root].iter().rev().copied().collect();
+        while let Some(ji) = stack.pop() {
+            order.push(ji);
+            stack.extend(children[raw[ji].child].iter().rev().copied());
+        }
+        if order.len() != raw.len() {
+            let mut reached = vec![false; raw.len()];
+            for &ji in &order {
+                reached[ji] = true;
+            }
+            let ji = (0..raw.len()).find(|&ji| !reached[ji]).unwrap_or(0);
+            return Err(KinError::Cycle {
+                joint: raw[ji].name.clone(),
+                link: links[raw[ji].child].name.clone(),
+            });
+        }
+
+        // Independent coordinates in declaration order.
+        let mut independent = Vec::new();
+        let mut joint_names = Vec::new();
+        let mut limits = Vec::new();
+        let mut coord_of_raw: Vec<Option<JointCoordinate>> = vec![None; raw.len()];
+        for (ji, (j, uj)) in raw.iter().zip(&robot.joints).enumerate() {
+            if j.kind != JointKind::Fixed && uj.mimic.is_none() {
+                coord_of_raw[ji] = Some(JointCoordinate {
+                    index: independent.len(),
+                    multiplier: 1.0,
+                    offset: 0.0,
+                });
+                independent.push(ji);
+                joint_names.push(j.name.clone());
+                limits.push(j.limits);
+            }
+        }
+        // Mimic joints, following chains.
+        for (ji, uj) in robot.joints.iter().enumerate() {
+            let Some(m) = &uj.mimic else { continue };
+            if raw[ji].kind == JointKind::Fixed {
+                continue;
+            }
+            let (mut mult, mut off) = (1.0, 0.0);
+            let mut cur = ji;
+            let mut hops = 0;
+            let coord = loop {
+                let Some(mm) = &robot.joints[cur].mimic else {
+                    let c = coord_of_raw[cur].ok_or_else(|| KinError::BadMimic {
+                        joint: uj.name.clone(),
+                        source_joint: robot.joints[cur].name.clone(),
+                        reason: "the source is a fixed joint".into(),
+                    })?;
+                    break JointCoordinate {
+                        index: c.index,
+                        multiplier: mult,
+                        offset: off,
+                    };
+                };
+                let a = mm.multiplier.unwrap_or(1.0);
+                let b = mm.offset.unwrap_or(0.0);
+                if !a.is_finite() || !b.is_finite() {
+                    return Err(KinError::BadMimic {
+                        joint: uj.name.clone(),
+                        source_joint: mm.joint.clone(),
+                        reason: "multiplier and offset must be finite".into(),
+                    });
+                }
+                // pos(cur) = a * pos(src) + b; pos(ji) = mult * pos(cur) + off
+                off += mult * b;
+                mult *= a;
+                let src =
+                    *joint_lookup_raw
+                        .get(&mm.joint)
+                        .ok_or_else(|| KinError::UnknownJoint {
+                            joint: mm.joint.clone(),
+                        })?;
+                if raw[src].kind == JointKind::Fixed {
+                    return Err(KinError::BadMimic {
+                        joint: uj.name.clone(),
+                        source_joint: m.joint.clone(),
+                        reason: "the source is a fixed joint".into(),
+                    });
+                }
+                cur = src;
+                hops += 1;
+                if hops > raw.len() {
+                    return Err(KinError::BadMimic {
+                        joint: uj.name.clone(),
+                        source_joint: m.joint.clone(),
+                        reason: "the mimic chain loops".into(),
+                    });
+                }
+            };
+            coord_of_raw[ji] = Some(coord);
+        }
+
+        // Effective limits.
+        let mut effective = limits.clone();
+        for (ji, j) in raw.iter().enumerate() {
+            let Some(c) = coord_of_raw[ji] else { continue };
+            if c.multiplier == 1.0 && c.offset == 0.0 && independent[c.index] == ji {
+                continue;
+            }
+            if j.kind == JointKind::Continuous || c.multiplier == 0.0 {
+                continue;
+            }
+            let a = (j.limits.lower - c.offset) / c.multiplier;
+            let b = (j.limits.upper - c.offset) / c.multiplier;
+            let e = &mut effective[c.index];
+            e.lower = e.lower.max(a.min(b));
+            e.upper = e.upper.min(a.max(b));
+            if e.lower > e.upper {
+                return Err(KinError::BadMimic {
+                    joint: j.name.clone(),
+                    source_joint: raw[independent[c.index]].name.clone(),
+                    reason: "the mimic's limits leave no admissible source position".into(),
+                });
+            }
+        }
+
+        // Reorder joints topologically.
+        let mut new_index = vec![0usize; raw.len()];
+        for (ni, &ji) in order.iter().enumerate() {
+            new_index[ji] = ni;
+        }
+        let mut joints = Vec::with_capacity(raw.len());
+        for &ji in &order {
+            let mut j = raw[ji].clone();
+            j.coordinate = coord_of_raw[ji];
+            joints.push(j);
+        }
+        for (ni, j) in joints.iter().enumerate() {
+            links[j.child].parent_joint = Some(ni);
+        }
+        let independent = independent.iter().map(|&ji| new_index[ji]).collect();
+        let joint_lookup = joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.clone(), i))
+            .collect();
+        let total_mass = links.iter().map(|l| l.mass).sum();
+        let link_names = links.iter().map(|l| l.name.clone()).collect();
+        Ok(Self {
+            name: robot.name.clone(),
+            links,
+            joints,
+            joint_names,
+            link_names,
+            independent,
+            limits,
+            effective,
+            root,
+            total_mass,
+            link_lookup,
+            joint_lookup,
+        })
+    }
+
+    /// The URDF's robot name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Number of independent joints (the length of `q`; mimic and fixed joints excluded).
+    pub fn dof(&self) -> usize {
+        self.independent.len()
+    }
+    /// Names of the independent joints, in `q` order.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+    /// Index in `q` of an independent joint; `None` for unknown, fixed or mimic joints.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joint_names.iter().position(|n| n == name)
+    }
+    /// The URDF limits of independent joint `j` (panics never: out of range gives
+    /// an empty interval `[NaN, NaN]`).
+    pub fn joint_limits(&self, j: usize) -> JointLimits {
+        self.limits.get(j).copied().unwrap_or(JointLimits {
+            lower: f64::NAN,
+            upper: f64::NAN,
+            velocity: 0.0,
+        })
+    }
+    /// Limits of independent joint `j` intersected with the limits of the mimic
+    /// joints that follow it (what the IK enforces).
+    pub fn effective_limits(&self, j: usize) -> JointLimits {
+        self.effective.get(j).copied().unwrap_or(JointLimits {
+            lower: f64::NAN,
+            upper: f64::NAN,
+            velocity: 0.0,
+        })
+    }
+    /// Link names, URDF declaration order (the link index order).
+    pub fn link_names(&self) -> &[String] {
+        &self.link_names
+    }
+    /// Index of a link by name.
+    pub fn link_index(&self, name: &str) -> Option<usize> {
+        self.link_lookup.get(name).copied()
+    }
+    /// Index of the root link (the one without a parent joint).
+    pub fn root_link(&self) -> usize {
+        self.root
+    }
+    /// Sum of the link masses, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.total_mass
+    }
+    /// All links, in link index order.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+    /// All joints (fixed and mimic included), in topological order.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+    /// A joint (any kind) by name.
+    pub fn joint(&self, name: &str) -> Option<&Joint> {
+        self.joint_lookup.get(name).map(|&i| &self.joints[i])
+    }
+    /// The index into [`Self::joints`] of independent joint `j`.
+    pub fn independent_joint(&self, j: usize) -> Option<&Joint> {
+        self.independent.get(j).map(|&i| &self.joints[i])
+    }
+
+    /// Checks the length, finiteness and limits of a joint vector (tolerance
+    /// [`LIMIT_TOLERANCE`]; mimic joints are checked against their own limits).
+    pub fn check_joints(&self, q: &[f64]) -> Result<(), KinError> {
+        if q.len() != self.dof() {
+            return Err(KinError::DofMismatch {
+                got: q.len(),
+                expected: self.dof(),
+            });
+        }
+        for j in &self.joints {
+            let Some(c) = j.coordinate else { continue };
+            let x = c.multiplier * q[c.index] + c.offset;
+            if x.is_nan() || !j.limits.contains(x, LIMIT_TOLERANCE) || x.is_infinite() {
+                return Err(KinError::OutOfLimits {
+                    joint: j.name.clone(),
+                    position: x,
+                    lower: j.limits.lower,
+                    upper: j.limits.upper,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// A joint vector from `(name, position)` pairs; joints not named are 0
+    /// (clamped into their limits when 0 lies outside). Unknown names, fixed
+    /// joints and mimic joints (set their source instead) are errors, and so
+    /// is a position outside the limits.
+    pub fn q_from_named<'a>(
+        &self,
+        named: impl IntoIterator<Item = (&'a str, f64)>,
+    ) -> Result<Vec<f64>, KinError> {
+        let mut q: Vec<f64> = self.limits.iter().map(|l| l.clamp(0.0)).collect();
+        for (name, x) in named {
+            match self.joint_index(name) {
+                Some(i) => q[i] = x,
+                None => {
+                    if let Some(j) = self.joint(name) {
+                        if let Some(c) = j.coordinate {
+                            return Err(KinError::BadMimic {
+                                joint: name.to_string(),
+                                source_joint: self.joint_names[c.index].clone(),
+                                reason:
+                                    "a mimic joint has no coordinate of its own: set its source"
+                                        .into(),
+                            });
+                        }
+                    }
+                    return Err(KinError::UnknownJoint {
+                        joint: name.to_string(),
+                    });
+                }
+            }
+        }
+        self.check_joints(&q)?;
+        Ok(q)
+    }
+}
+
+/// Tolerance of the limit checks, rad or m (1e-9).
+pub const LIMIT_TOLERANCE: f64 = 1e-9;
