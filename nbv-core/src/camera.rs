@@ -256,4 +256,76 @@ mod tests {
         assert_eq!(img.get(1, 0), None);
         assert_eq!(img.get(5, 0), None);
     }
+    #[test]
+    fn xtion_is_the_default_and_valid() {
+        let k = CameraIntrinsics::default();
+        assert_eq!(k, CameraIntrinsics::xtion());
+        assert_eq!((k.width, k.height, k.pixels()), (640, 480, 640 * 480));
+        assert_eq!((k.min_range, k.max_range), (0.5, 3.5));
+        assert!(k.validate().is_ok());
+        // The principal point's ray is the optical axis.
+        assert_eq!(k.pixel_ray(0, 0).z, 1.0);
+        let c = k.pixel_ray(320, 240);
+        assert!((c.x - 0.5 / k.fx).abs() < 1e-12 && (c.y - 0.5 / k.fy).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_intrinsics_are_errors() {
+        let k = CameraIntrinsics::xtion();
+        let bad = [
+            CameraIntrinsics { width: 0, ..k },
+            CameraIntrinsics { fx: 0.0, ..k },
+            CameraIntrinsics { fy: f64::NAN, ..k },
+            CameraIntrinsics {
+                cx: f64::INFINITY,
+                ..k
+            },
+            CameraIntrinsics {
+                min_range: -0.1,
+                ..k
+            },
+            CameraIntrinsics {
+                min_range: 4.0,
+                ..k
+            },
+            CameraIntrinsics {
+                max_range: f64::NAN,
+                ..k
+            },
+        ];
+        for b in bad {
+            assert!(b.validate().is_err(), "{b:?}");
+        }
+    }
+
+    #[test]
+    fn depth_frame_validation() {
+        let k = CameraIntrinsics::xtion().scaled(4, 3);
+        let ok = DepthFrame {
+            image: DepthImage::zeros(4, 3),
+            intrinsics: k,
+            pose: Isometry3::identity(),
+            stamp: 0.0,
+        };
+        assert!(ok.validate().is_ok());
+        let mut f = ok.clone();
+        f.image = DepthImage::zeros(3, 4);
+        assert!(matches!(f.validate(), Err(CoreError::SizeMismatch { .. })));
+        let mut f = ok.clone();
+        f.pose.translation.vector.x = f64::NAN;
+        assert!(matches!(f.validate(), Err(CoreError::NotFinite { .. })));
+        let mut f = ok;
+        f.image.data.pop();
+        assert!(matches!(f.validate(), Err(CoreError::SizeMismatch { .. })));
+    }
+
+    #[test]
+    fn depth_image_get_reads_row_major() {
+        let img = DepthImage::from_vec(3, 2, vec![1.0, 2.0, 3.0, 4.0, 0.0, f32::INFINITY]).unwrap();
+        assert_eq!(img.get(2, 0), Some(3.0));
+        assert_eq!(img.get(0, 1), Some(4.0));
+        assert_eq!(img.get(1, 1), None);
+        assert_eq!(img.get(2, 1), None);
+        assert_eq!(img.get(0, 2), None);
+    }
 }

@@ -62,3 +62,45 @@ impl Candidate {
             && self.aim.iter().all(|v| v.is_finite())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn candidate() -> Candidate {
+        Candidate {
+            view: Isometry3::translation(1.0, 2.0, 0.5),
+            feet: FeetPose::new(1.0, 1.5, 0.3),
+            primitive: PrimitiveId(4),
+            aim: Point3::new(1.0, 3.0, 0.4),
+        }
+    }
+
+    #[test]
+    fn candidate_finiteness_covers_view_feet_and_aim() {
+        assert!(candidate().is_finite());
+        let mut c = candidate();
+        c.view.translation.vector.z = f64::NAN;
+        assert!(!c.is_finite());
+        let mut c = candidate();
+        c.feet.x = f64::INFINITY;
+        assert!(!c.is_finite());
+        let mut c = candidate();
+        c.aim.y = f64::NAN;
+        assert!(!c.is_finite());
+    }
+
+    #[test]
+    fn behavior_names_match_serde_and_display() {
+        for (b, s) in [
+            (Behavior::Target, "target"),
+            (Behavior::Exploration, "exploration"),
+        ] {
+            assert_eq!(b.to_string(), s);
+            assert_eq!(serde_json::to_string(&b).unwrap(), format!("\"{s}\""));
+        }
+        let c = candidate();
+        let back: Candidate = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+        assert_eq!(back, c);
+    }
+}

@@ -253,4 +253,86 @@ mod tests {
             );
         }
     }
+    #[test]
+    fn ray_from_inside_has_negative_entry_and_unit_direction() {
+        let b = Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(2.0, 2.0, 2.0)).unwrap();
+        let r = Ray::new(Point3::new(1.0, 1.0, 1.0), Vector3::new(0.0, 0.0, 4.0)).unwrap();
+        assert!((r.dir.norm() - 1.0).abs() < 1e-15);
+        let (t0, t1) = b.ray_interval(&r).unwrap();
+        assert!((t0 + 1.0).abs() < 1e-12 && (t1 - 1.0).abs() < 1e-12);
+        assert_eq!(r.at(0.5), Point3::new(1.0, 1.0, 1.5));
+        // Parallel to a slab and outside it: a miss, not a NaN interval.
+        let p = Ray::new(Point3::new(3.0, 1.0, 1.0), Vector3::new(0.0, 1.0, 0.0)).unwrap();
+        assert!(b.ray_interval(&p).is_none());
+        // A diagonal through the corner region.
+        let d = Ray::new(Point3::new(-1.0, -1.0, 1.0), Vector3::new(1.0, 1.0, 0.0)).unwrap();
+        let (t0, t1) = b.ray_interval(&d).unwrap();
+        let s2 = std::f64::consts::SQRT_2;
+        assert!((t0 - s2).abs() < 1e-12 && (t1 - 3.0 * s2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn aabb_contains_its_boundary_and_reports_extent() {
+        let b = Aabb::new(Point3::new(-1.0, 0.0, 0.0), Point3::new(1.0, 2.0, 3.0)).unwrap();
+        assert!(b.contains(&Point3::new(-1.0, 2.0, 3.0)));
+        assert!(!b.contains(&Point3::new(-1.0 - 1e-9, 1.0, 1.0)));
+        assert!(!b.contains(&Point3::new(f64::NAN, 1.0, 1.0)));
+        assert_eq!(b.extent(), Vector3::new(2.0, 2.0, 3.0));
+        assert!(Aabb::new(Point3::new(0.0, f64::INFINITY, 0.0), Point3::origin()).is_err());
+        // A flat box is allowed (min == max on one axis).
+        assert!(Aabb::new(Point3::origin(), Point3::new(1.0, 0.0, 1.0)).is_ok());
+    }
+
+    #[test]
+    fn sphere_contains_is_strict() {
+        let s = Sphere {
+            center: Point3::new(1.0, 0.0, 0.0),
+            radius: 0.5,
+        };
+        assert!(s.contains(&Point3::new(1.4, 0.0, 0.0)));
+        assert!(
+            !s.contains(&Point3::new(1.5, 0.0, 0.0)),
+            "eq. 10 uses |c - POI| < r"
+        );
+        assert!(!s.contains(&Point3::new(f64::NAN, 0.0, 0.0)));
+    }
+
+    #[test]
+    fn feet_pose_maps_the_feet_frame_into_the_world() {
+        let f = FeetPose::new(1.0, 2.0, std::f64::consts::FRAC_PI_2);
+        let iso = f.to_isometry();
+        // Feet x axis (forward) points along world y.
+        let p = iso * Point3::new(1.0, 0.0, 0.0);
+        assert!((p - Point3::new(1.0, 3.0, 0.0)).norm() < 1e-12);
+        assert_eq!(iso.translation.vector.z, 0.0);
+        let g = FeetPose::new(4.0, 6.0, -3.0);
+        assert!((f.distance(&g) - 5.0).abs() < 1e-12);
+        // -3 - pi/2 wraps to 2*pi - 3 - pi/2.
+        let want = std::f64::consts::TAU - 3.0 - std::f64::consts::FRAC_PI_2;
+        assert!((f.heading_to(&g) - want).abs() < 1e-12);
+        assert!(f.validate().is_ok() && f.is_finite());
+        assert!(!FeetPose::new(0.0, 0.0, f64::INFINITY).is_finite());
+    }
+
+    #[test]
+    fn wrap_angle_maps_pi_and_minus_pi_to_pi() {
+        use std::f64::consts::PI;
+        assert_eq!(wrap_angle(PI), PI);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
+        assert_eq!(wrap_angle(0.25), 0.25);
+    }
+
+    #[test]
+    fn isometry_finiteness_checks_rotation_and_translation() {
+        let mut iso = Isometry3::translation(1.0, 2.0, 3.0);
+        assert!(isometry_is_finite(&iso));
+        iso.translation.vector.y = f64::NAN;
+        assert!(!isometry_is_finite(&iso));
+        let rot = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(f64::NAN, 0.0, 0.0, 0.0));
+        assert!(!isometry_is_finite(&Isometry3::from_parts(
+            Translation3::identity(),
+            rot
+        )));
+    }
 }

@@ -427,7 +427,7 @@ impl VoxelGrid {
         let mut c = [0usize; 3];
         for a in 0..3 {
             let f = ((p[a] - self.origin[a]) / self.cell).floor();
-            if !(f >= 0.0) || f >= self.dims[a] as f64 {
+            if f.is_nan() || f < 0.0 || f >= self.dims[a] as f64 {
                 return None;
             }
             c[a] = f as usize;
@@ -539,5 +539,158 @@ mod tests {
         let v = VoxelGrid::new(Point3::origin(), 0.5, [2, 2, 2]).unwrap();
         assert_eq!(v.cell_of(&Point3::new(0.9, 0.1, f64::NAN)), None);
         assert_eq!(v.cell_of(&Point3::new(0.9, 0.1, 0.6)), Some([1, 0, 1]));
+    }
+    #[test]
+    fn cell_centre_and_lookup_agree() {
+        let g = Grid2D::filled(Point2::new(-1.0, 2.0), 0.05, 40, 20, 0u8).unwrap();
+        for (i, j) in [(0, 0), (39, 19), (7, 13)] {
+            let c = g.cell_center(i, j);
+            assert_eq!(g.cell_of(c.x, c.y), Some((i, j)));
+            assert_eq!(g.index(i, j), j * 40 + i);
+        }
+        // The lower edge belongs to the cell, the upper edge to the next.
+        assert_eq!(g.cell_of(-1.0, 2.0), Some((0, 0)));
+        assert_eq!(g.cell_of(-1.0 + 40.0 * 0.05, 2.0), None);
+        assert_eq!(g.get(40, 0), None);
+        assert_eq!(g.at_world(-1.01, 2.0), None);
+    }
+
+    #[test]
+    fn grid_construction_rejects_bad_cells() {
+        for cell in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+            assert!(Grid2D::filled(Point2::origin(), cell, 2, 2, false).is_err());
+            assert!(VoxelGrid::new(Point3::origin(), cell, [1, 1, 1]).is_err());
+        }
+        assert!(Grid2D::filled(Point2::new(f64::NAN, 0.0), 1.0, 2, 2, false).is_err());
+        let like = Grid2D::like(&grid(3, 2, &[]), 7u32);
+        assert_eq!((like.width, like.height, like.data.len()), (3, 2, 6));
+        assert!(like.data.iter().all(|&v| v == 7));
+    }
+
+    #[test]
+    fn dilation_by_zero_is_identity_and_clips_at_borders() {
+        let g = grid(4, 4, &[(0, 0)]);
+        assert_eq!(g.dilated(0), g);
+        // Radius 1 at a corner: the cell and its two in-grid 4-neighbours.
+        assert_eq!(g.dilated(1).count(), 3);
+    }
+
+    #[test]
+    fn voxel_grid_set_get_and_bounds() {
+        let mut v = VoxelGrid::new(Point3::new(0.0, 0.0, 0.15), 0.05, [3, 4, 5]).unwrap();
+        v.set(2, 3, 4, true);
+        v.set(3, 0, 0, true); // out of bounds: ignored
+        assert!(v.occupied(2, 3, 4));
+        assert!(!v.occupied(3, 0, 0));
+        assert_eq!(v.count(), 1);
+        assert_eq!(v.index(2, 3, 4), (4 * 4 + 3) * 3 + 2);
+        let c = v.cell_center(2, 3, 4);
+        assert_eq!(v.cell_of(&c), Some([2, 3, 4]));
+        assert!((c.z - (0.15 + 4.5 * 0.05)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn free_regions_contain_and_validate() {
+        let cyl = FreeRegion::Cylinder {
+            center: Point2::new(1.0, 1.0),
+            radius: 0.2,
+            z_min: 0.0,
+            z_max: 0.6,
+        };
+        assert!(cyl.contains(&Point3::new(1.2, 1.0, 0.6)));
+        assert!(!cyl.contains(&Point3::new(1.0, 1.0, 0.61)));
+        assert!(!cyl.contains(&Point3::new(1.15, 1.15, 0.3)));
+        assert!(cyl.is_valid());
+        let b = FreeRegion::Box(
+            crate::geom::Aabb::new(Point3::origin(), Point3::new(1.0, 1.0, 1.0)).unwrap(),
+        );
+        assert!(b.contains(&Point3::new(0.5, 0.5, 0.5)) && b.is_valid());
+        let bad = [
+            FreeRegion::Cylinder {
+                center: Point2::new(f64::NAN, 1.0),
+                radius: 0.2,
+                z_min: 0.0,
+                z_max: 0.6,
+            },
+            FreeRegion::Cylinder {
+                center: Point2::new(1.0, 1.0),
+                radius: -0.2,
+                z_min: 0.0,
+                z_max: 0.6,
+            },
+            FreeRegion::Cylinder {
+                center: Point2::new(1.0, 1.0),
+                radius: 0.2,
+                z_min: 0.7,
+                z_max: 0.6,
+            },
+            FreeRegion::Box(crate::geom::Aabb {
+                min: Point3::new(1.0, 0.0, 0.0),
+                max: Point3::origin(),
+            }),
+        ];
+        for r in bad {
+            assert!(!r.is_valid(), "{r:?}");
+            let p = GroundMapParams {
+                free_regions: vec![cyl, r],
+                ..GroundMapParams::default()
+            };
+            assert!(p.validate().is_err());
+        }
+    }
+
+    #[test]
+    fn ground_map_params_defaults_are_table_one() {
+        let p = GroundMapParams::default();
+        assert_eq!(
+            (p.cell, p.z_min, p.z_max, p.dilation),
+            (0.05, 0.15, 0.85, 2)
+        );
+        assert!(p.validate().is_ok());
+        let mut q = p.clone();
+        q.z_max = f64::NAN;
+        assert!(q.validate().is_err());
+        let mut q = p.clone();
+        q.free_regions.push(FreeRegion::Cylinder {
+            center: Point2::origin(),
+            radius: 0.3,
+            z_min: 0.0,
+            z_max: 1.0,
+        });
+        assert!(q.is_free_region(&Point3::new(0.1, 0.1, 0.5)));
+        assert!(!q.is_free_region(&Point3::new(0.5, 0.1, 0.5)));
+        assert!(!p.is_free_region(&Point3::new(0.1, 0.1, 0.5)));
+    }
+
+    #[test]
+    fn connectivity_labels_components() {
+        // Two free islands separated by an occupied row.
+        let wall: Vec<_> = (0..4).map(|i| (i, 1)).collect();
+        let c = Connectivity::new(&grid(4, 3, &wall));
+        let a = c.label_at(0.5, 0.5).unwrap();
+        let b = c.label_at(3.5, 2.5).unwrap();
+        assert_ne!(a, b);
+        assert_eq!(c.label_at(1.5, 1.5), None);
+        assert_eq!(c.labels().data[4], CONNECTIVITY_BLOCKED);
+        assert!(c.connected((0.5, 0.5), (3.5, 0.5)));
+    }
+
+    #[test]
+    fn frontier_needs_a_free_four_neighbour() {
+        // A lone unknown cell surrounded by unknown-or-occupied M2D cells
+        // only diagonally free is not a frontier.
+        let mut occ = Vec::new();
+        for j in 0..3 {
+            for i in 0..3 {
+                if (i + j) % 2 == 1 || (i, j) == (1, 1) {
+                    occ.push((i, j));
+                }
+            }
+        }
+        let m2d = grid(3, 3, &occ);
+        let mu = grid(3, 3, &[(1, 1)]);
+        let maps = GroundMaps::from_m2d_mu(m2d, mu, 1);
+        assert!(maps.frontier.is_empty());
+        assert_eq!(maps.m2d_e.count(), 9);
     }
 }

@@ -25,6 +25,7 @@
 //! (a camera pose maps camera coordinates into world coordinates). SI units
 //! everywhere: metres, radians, seconds.
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
+#![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod camera;
 pub mod candidate;

@@ -60,3 +60,38 @@ impl RayHit {
         self.stop == RayStop::Unknown
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_unknown_stops_count_for_the_gain() {
+        for (stop, unknown) in [
+            (RayStop::Unknown, true),
+            (RayStop::Occupied, false),
+            (RayStop::MaxRange, false),
+            (RayStop::LeftMap, false),
+        ] {
+            let hit = RayHit {
+                distance: 1.0,
+                stop,
+            };
+            assert_eq!(hit.is_unknown(), unknown);
+        }
+    }
+
+    #[test]
+    fn states_and_stops_serialise_in_snake_case() {
+        assert_eq!(
+            serde_json::to_string(&VoxelState::Occupied).unwrap(),
+            "\"occupied\""
+        );
+        assert_eq!(
+            serde_json::to_string(&RayStop::MaxRange).unwrap(),
+            "\"max_range\""
+        );
+        let back: VoxelState = serde_json::from_str("\"unknown\"").unwrap();
+        assert_eq!(back, VoxelState::Unknown);
+    }
+}

@@ -1,5 +1,6 @@
 //! Bad input never panics the planner: each case is a typed error (or a
 //! reported outcome) whose message names what was wrong.
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

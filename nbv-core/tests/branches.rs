@@ -2,6 +2,7 @@
 //! fake components: the order in which candidates are checked, the exact
 //! event sequence, the counts of each iteration record and the reason the
 //! run ended.
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

@@ -2,6 +2,7 @@
 //! gains and reachability pattern the chosen candidate is the first
 //! reachable one in decreasing gain order with gain >= g_th (ties by lower
 //! index), and the run ends for the reason the listing gives.
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

@@ -91,3 +91,57 @@ impl PlannerConfig {
             .map_err(|e| PlannerError::InvalidConfig(format!("ground map parameters: {e}")))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_table_one_and_valid() {
+        let c = PlannerConfig::default();
+        assert_eq!(c.gain_threshold, 5500.0);
+        assert_eq!(c.max_iterations, 30);
+        assert_eq!(c.on_all_unreachable, UnreachablePolicy::Terminate);
+        assert_eq!(c.max_consecutive_failures, 3);
+        assert_eq!(c.max_checks_per_iteration, usize::MAX);
+        assert_eq!(c.ground, GroundMapParams::default());
+        assert!(c.validate().is_ok());
+    }
+
+    #[test]
+    fn config_round_trips_through_json() {
+        let c = PlannerConfig {
+            on_all_unreachable: UnreachablePolicy::SwitchToExploration,
+            ..PlannerConfig::default()
+        };
+        let json = serde_json::to_string(&c).unwrap();
+        assert!(json.contains("\"switch_to_exploration\""));
+        let back: PlannerConfig = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, c);
+    }
+
+    #[test]
+    fn invalid_values_name_the_field() {
+        let c = PlannerConfig {
+            gain_threshold: -1.0,
+            ..PlannerConfig::default()
+        };
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("gain_threshold"));
+        let c = PlannerConfig {
+            max_iterations: 0,
+            ..PlannerConfig::default()
+        };
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("max_iterations"));
+        let mut c = PlannerConfig::default();
+        c.ground.cell = -1.0;
+        assert!(c.validate().unwrap_err().to_string().contains("ground map"));
+    }
+}

@@ -1,7 +1,8 @@
 //! The serde run report: one record per iteration of Algorithm 1.
 //!
 //! JSON schema (field names as serialised):
-//! - `initial_scan_s`, `initial_frames`, `initial_unknown_poi_voxels`
+//! - `initial_scan_s`, `initial_frames`, `initial_rejected_frames`,
+//!   `initial_unknown_poi_voxels`
 //! - `iterations`: list of [`IterationRecord`]
 //! - `termination`: [`Termination`], tagged by `reason`
 //! - `contacts`: executor failures that were contacts with the environment
@@ -116,7 +117,9 @@ pub struct IterationRecord {
     pub collision_checked: usize,
     /// Candidates that went on to PlanWalkTo.
     pub walk_planned: usize,
-    /// Highest gain of the batch; `None` when no candidate was evaluated.
+    /// Highest gain of the batch (the evaluator's unit: for eq. 11, metres
+    /// squared summed over full-resolution pixels); `None` when no candidate
+    /// was evaluated.
     pub best_gain: Option<f64>,
     /// The reachability checks in the order made.
     pub checks: Vec<CandidateCheck>,
@@ -194,5 +197,58 @@ impl RunReport {
         self.iterations
             .iter()
             .filter(|r| r.outcome == IterationOutcome::Observed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(index: usize, unknown: usize, outcome: IterationOutcome) -> IterationRecord {
+        IterationRecord {
+            index,
+            behavior: Behavior::Target,
+            feet_before: FeetPose::default(),
+            generated: 0,
+            filtered: 0,
+            evaluated: 0,
+            collision_checked: 0,
+            walk_planned: 0,
+            best_gain: None,
+            checks: Vec::new(),
+            chosen: None,
+            execution: None,
+            frames: 0,
+            rejected_frames: 0,
+            unknown_poi_voxels: unknown,
+            outcome,
+            durations_s: StepDurations::default(),
+        }
+    }
+
+    #[test]
+    fn unknown_curve_and_nbvs() {
+        let r = RunReport {
+            initial_scan_s: 1.0,
+            initial_frames: 3,
+            initial_rejected_frames: 0,
+            initial_unknown_poi_voxels: 100,
+            iterations: vec![
+                record(0, 90, IterationOutcome::Observed),
+                record(1, 90, IterationOutcome::LowGainSwitch),
+                record(2, 70, IterationOutcome::Observed),
+                record(3, 70, IterationOutcome::Terminated),
+            ],
+            termination: Termination::LowGainInExploration,
+            contacts: 0,
+            failures: Vec::new(),
+            wall_s: 0.5,
+        };
+        assert_eq!(r.unknown_curve(), vec![100, 90, 90, 70, 70]);
+        assert_eq!(r.nbvs().map(|i| i.index).collect::<Vec<_>>(), vec![0, 2]);
+        let json = serde_json::to_string(&r).unwrap();
+        assert!(json.contains("\"reason\":\"low_gain_in_exploration\""));
+        let back: RunReport = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, r);
     }
 }
