@@ -1,6 +1,7 @@
 //! Planner events and the observer hook (`()` is the no-op observer).
 
-use crate::candidate::Behavior;
+use crate::candidate::{Behavior, Candidate};
+use crate::grid::GroundMaps;
 use crate::planner::report::{CandidateCheck, IterationRecord, Termination};
 use crate::traits::ExecutionReport;
 
@@ -31,6 +32,8 @@ pub enum Event<'a> {
         frontier: usize,
         /// Wall time, seconds.
         wall_s: f64,
+        /// The maps (M2D, MU, M2D^e, frontier) of this iteration.
+        maps: &'a GroundMaps,
     },
     /// GenPOIViewPoses or GenExplorationViewPoses (lines 5-9).
     GenerateViews {
@@ -56,6 +59,10 @@ pub enum Event<'a> {
         best_gain: Option<f64>,
         /// Wall time, seconds.
         wall_s: f64,
+        /// The candidates after FilterPoses, in batch order.
+        candidates: &'a [Candidate],
+        /// Their gains, in the same order.
+        gains: &'a [f64],
     },
     /// CheckMovPrimitiveCollisions and PlanWalkTo for one candidate (line 20).
     CheckCandidate {

@@ -32,6 +32,13 @@
 //! recorded and the loop goes on from the robot's new state, keeping the
 //! behaviour, until `max_consecutive_failures` is exceeded. A depth frame the
 //! map rejects is counted and skipped, the map unchanged.
+//!
+//! What the components return is checked before it is used: a non-finite
+//! candidate ends the run with [`PlannerError::InvalidCandidate`], a wrong
+//! number of gains or a NaN / negative gain with [`PlannerError::Evaluator`],
+//! and a non-finite feet pose, duration or body region with
+//! [`PlannerError::Executor`] naming the step, so that the report never
+//! holds a NaN (JSON has none).
 
 mod config;
 mod events;
@@ -258,6 +265,7 @@ where
             observer.on_event(&Event::Generate2DMap {
                 frontier: ground.frontier.len(),
                 wall_s: d.generate_2d_map,
+                maps: &ground,
             });
 
             let mut rec = IterationRecord {
@@ -355,6 +363,8 @@ where
                     count: rec.evaluated,
                     best_gain: rec.best_gain,
                     wall_s: rec.durations_s.evaluate_poses,
+                    candidates: &self.candidates,
+                    gains: &self.gains,
                 });
 
                 // Line 12: decreasing gain, ties by index (deterministic).

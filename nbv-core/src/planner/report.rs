@@ -147,7 +147,9 @@ pub enum Termination {
     LowGainInExploration,
     /// In EXPLORATION there was no candidate at all.
     NoCandidates,
-    /// Every candidate with enough gain was unreachable.
+    /// Every candidate checked was unreachable and none was below `g_th`
+    /// (the batch ran out, or `max_checks_per_iteration` was reached):
+    /// the case Algorithm 1 omits.
     AllUnreachable {
         /// The behaviour at the time.
         behavior: Behavior,
