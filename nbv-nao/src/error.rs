@@ -6,6 +6,9 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum NaoError {
+    /// The kinematics layer failed (URDF, FK, IK input).
+    #[error(transparent)]
+    Kin(#[from] nbv_kin::KinError),
     /// A parameter outside its admissible range.
     #[error("invalid parameter {field} = {value}: expected {expected}")]
     InvalidParameter {

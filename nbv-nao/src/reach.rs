@@ -1,0 +1,190 @@
+//! Reachability of a candidate (Algorithm 1, line 20; Section III-E):
+//! CheckMovPrimitiveCollisions (every sample of the candidate's primitive,
+//! with the feet at `p_i`, against M'3D) and then PlanWalkTo (footsteps from
+//! the current feet pose to `p_i` on M2D^e). This is the `plan` half of the
+//! NAO's `MotionExecutor`; the execution half belongs to the simulated and
+//! the real robot.
+//!
+//! The robot's own body is never an obstacle: the cells and voxels it
+//! occupies now are freed by the planner (`MotionExecutor::body_regions`,
+//! see [`NaoReachability::body_regions`]) before M2D^e and M'3D are built.
+
+use crate::error::NaoError;
+use crate::library::{PrimitiveLibrary, PrimitiveSet};
+use crate::model::NaoModel;
+use nalgebra::Point2;
+use nbv_core::{
+    Candidate, ExecError, FeetPose, FreeRegion, PlanAttempt, PlanOutcome, PlanningContext,
+    PrimitiveId, PrimitiveView, VolumeMap,
+};
+use nbv_kin::footstep::{FootstepPlan, FootstepPlanner};
+use nbv_kin::{Configuration, GridContact, KinWorkspace, PosedShape};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// A reachability proof: the walk and the primitive to play at its end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NaoPlan {
+    /// Footsteps from the current feet pose to `feet_goal` (PlanWalkTo).
+    pub footsteps: FootstepPlan,
+    /// The primitive to play once there (ExecuteMovPrimitive).
+    pub primitive: PrimitiveId,
+    /// `p_i`, the feet pose the primitive was checked at.
+    pub feet_goal: FeetPose,
+}
+
+/// Radius of the vertical cylinder around the feet frame that the standing
+/// NAO occupies, metres (the support hull's farthest corner is 0.149 m from
+/// the feet frame; the primitives lean the torso at most about as far).
+pub const BODY_RADIUS: f64 = 0.22;
+/// Top of the body region, metres (the camera at standing is at about 0.55 m;
+/// a primitive does not raise it).
+pub const BODY_HEIGHT: f64 = 0.70;
+
+/// Collision check of primitives and footstep planning for the NAO.
+#[derive(Debug, Clone)]
+pub struct NaoReachability {
+    /// The robot model (collision primitives posed by FK).
+    pub model: Arc<NaoModel>,
+    /// The primitive library the candidates' ids refer to.
+    pub library: Arc<PrimitiveLibrary>,
+    /// PlanWalkTo (default: the NAO's step set and the paper's tolerances).
+    pub planner: FootstepPlanner,
+}
+
+impl From<NaoError> for ExecError {
+    fn from(e: NaoError) -> Self {
+        match e {
+            NaoError::UnknownPrimitive { .. } | NaoError::InvalidParameter { .. } => {
+                ExecError::InvalidRequest(e.to_string())
+            }
+            other => ExecError::Other(other.to_string()),
+        }
+    }
+}
+
+impl NaoReachability {
+    /// Reachability with the default footstep planner. Errors when the
+    /// library was generated for another model or camera mount.
+    pub fn new(model: Arc<NaoModel>, library: Arc<PrimitiveLibrary>) -> Result<Self, NaoError> {
+        library.check_compatible(model.robot.joint_names(), &model.mount)?;
+        library.validate()?;
+        Ok(Self {
+            model,
+            library,
+            planner: FootstepPlanner::default(),
+        })
+    }
+
+    /// The views of one set for the view generator (id, `F_T_C`, duration).
+    pub fn views(&self, set: PrimitiveSet) -> Vec<PrimitiveView> {
+        self.library.views(set)
+    }
+
+    /// The region the standing robot occupies at `feet` (to be freed in the
+    /// planning maps).
+    pub fn body_regions(feet: FeetPose) -> Vec<FreeRegion> {
+        vec![FreeRegion::Cylinder {
+            center: Point2::new(feet.x, feet.y),
+            radius: BODY_RADIUS,
+            z_min: -0.05,
+            z_max: BODY_HEIGHT,
+        }]
+    }
+
+    /// CheckMovPrimitiveCollisions: every sample of primitive `id` with the
+    /// feet at `feet`, against `grid` (M'3D). Returns the first contact, or
+    /// the smallest clearance over all samples when there is none.
+    pub fn check_primitive(
+        &self,
+        id: PrimitiveId,
+        feet: FeetPose,
+        grid: &nbv_core::VoxelGrid,
+    ) -> Result<GridContact, NaoError> {
+        let prim = self
+            .library
+            .get(id)
+            .ok_or(NaoError::UnknownPrimitive { id: id.0 })?;
+        if !feet.is_finite() {
+            return Err(NaoError::InvalidParameter {
+                field: "feet pose",
+                value: f64::NAN,
+                expected: "finite x, y, theta",
+            });
+        }
+        let w_t_f = feet.to_isometry();
+        let mut ws = KinWorkspace::default();
+        let mut shapes: Vec<PosedShape> = Vec::new();
+        let mut best = GridContact {
+            hit: false,
+            min_clearance: f64::INFINITY,
+            link: None,
+        };
+        let mut config = Configuration {
+            base: w_t_f,
+            q: Vec::new(),
+        };
+        for (q, base) in prim.samples.iter().zip(&prim.base_in_feet) {
+            config.base = w_t_f * base;
+            config.q.clear();
+            config.q.extend_from_slice(q);
+            self.model.posed_shapes(&config, &mut ws, &mut shapes)?;
+            let c = self.model.collision.check_grid(&shapes, grid);
+            if c.hit {
+                return Ok(c);
+            }
+            if c.min_clearance < best.min_clearance {
+                best = c;
+            }
+        }
+        Ok(best)
+    }
+
+    /// Algorithm 1 line 20 for one candidate: the collision check of its
+    /// primitive at `p_i` against `ctx.collision`, then (only if it passes)
+    /// the footstep plan from `ctx.feet` to `p_i` on `ctx.ground.m2d_e`,
+    /// each timed. Errors on an id that is not in the library or a
+    /// non-finite candidate.
+    pub fn plan<M: VolumeMap + ?Sized>(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        c: &Candidate,
+    ) -> Result<PlanAttempt<NaoPlan>, NaoError> {
+        if !c.is_finite() {
+            return Err(NaoError::InvalidParameter {
+                field: "candidate",
+                value: f64::NAN,
+                expected: "finite view, feet pose and aim point",
+            });
+        }
+        let t0 = Instant::now();
+        let contact = self.check_primitive(c.primitive, c.feet, ctx.collision)?;
+        let collision_s = t0.elapsed().as_secs_f64();
+        if contact.hit {
+            return Ok(PlanAttempt {
+                outcome: PlanOutcome::PrimitiveCollision,
+                collision_s,
+                walk_plan_s: 0.0,
+            });
+        }
+        let t1 = Instant::now();
+        let walk = self.planner.plan(&ctx.ground.m2d_e, ctx.feet, c.feet);
+        let walk_plan_s = t1.elapsed().as_secs_f64();
+        let outcome = match walk {
+            Ok(footsteps) => PlanOutcome::Feasible(NaoPlan {
+                footsteps,
+                primitive: c.primitive,
+                feet_goal: c.feet,
+            }),
+            Err(e) => PlanOutcome::WalkInfeasible {
+                reason: e.to_string(),
+            },
+        };
+        Ok(PlanAttempt {
+            outcome,
+            collision_s,
+            walk_plan_s,
+        })
+    }
+}
