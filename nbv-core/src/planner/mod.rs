@@ -58,6 +58,8 @@ use crate::geom::Poi;
 use crate::traits::{
     GainEvaluator, MotionExecutor, PlanOutcome, PlanningContext, ViewGenerator, VolumeMap,
 };
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
 use std::time::Instant;
 
 /// Drives Algorithm 1 over a map `M`, a view generator `G`, a gain
@@ -71,8 +73,38 @@ pub struct Planner<M, G, E, X> {
     config: PlannerConfig,
     candidates: Vec<Candidate>,
     gains: Vec<f64>,
-    order: Vec<usize>,
+    ranked: Vec<Ranked>,
 }
+
+/// A candidate in the order of Algorithm 1 line 12: the greater is checked
+/// first (higher gain, then lower index). Gains are finite here.
+#[derive(Debug, Clone, Copy)]
+struct Ranked {
+    gain: f64,
+    index: usize,
+}
+
+impl Ord for Ranked {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.gain
+            .total_cmp(&other.gain)
+            .then(other.index.cmp(&self.index))
+    }
+}
+
+impl PartialOrd for Ranked {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl PartialEq for Ranked {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Ranked {}
 
 /// Fuses frames into a map, counting the accepted and rejected ones.
 struct FrameSink<'a, M> {
@@ -153,7 +185,7 @@ where
             config,
             candidates: Vec::new(),
             gains: Vec::new(),
-            order: Vec::new(),
+            ranked: Vec::new(),
         })
     }
 
@@ -368,15 +400,20 @@ where
                 });
 
                 // Line 12: decreasing gain, ties by index (deterministic).
-                self.order.clear();
-                self.order.extend(0..self.candidates.len());
-                let gains = &self.gains;
-                self.order
-                    .sort_by(|&a, &b| gains[b].total_cmp(&gains[a]).then(a.cmp(&b)));
+                // A heap built in O(n) and popped once per check: usually
+                // only a few candidates are checked, so no full sort.
+                let mut ranked = std::mem::take(&mut self.ranked);
+                ranked.clear();
+                ranked.extend(
+                    self.gains
+                        .iter()
+                        .enumerate()
+                        .map(|(index, &gain)| Ranked { gain, index }),
+                );
+                let mut heap = BinaryHeap::from(ranked);
 
-                let mut low_gain = self.order.is_empty();
-                for &i in &self.order {
-                    let g = self.gains[i];
+                let mut low_gain = self.candidates.is_empty();
+                while let Some(Ranked { index: i, gain: g }) = heap.pop() {
                     // Line 13.
                     if g < self.config.gain_threshold {
                         low_gain = true;
@@ -429,13 +466,14 @@ where
                         break;
                     }
                 }
+                self.ranked = heap.into_vec();
 
                 if chosen_plan.is_none() {
                     if low_gain {
                         match behavior {
                             // Lines 14-15.
                             Behavior::Exploration => {
-                                end = Some(if self.order.is_empty() {
+                                end = Some(if self.candidates.is_empty() {
                                     Termination::NoCandidates
                                 } else {
                                     Termination::LowGainInExploration
