@@ -28,12 +28,13 @@ use nbv_core::geom::isometry_is_finite;
 use nbv_core::nalgebra::{Matrix3, Point3, Vector3};
 use nbv_core::{DepthFrame, IntegrationStats, MapError};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU8, Ordering};
 
 /// Side of a depth tile used to cull blocks, pixels.
 const TILE: usize = 16;
 
 /// Per-frame scratch of the integrator (reused between frames).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub(crate) struct IntegrateScratch {
     /// Effective depth: `> 0` surface z-depth, `< 0` carve-only up to `-value`, `0` nothing.
     depth: Vec<f32>,
@@ -47,6 +48,15 @@ pub(crate) struct IntegrateScratch {
     touched: Vec<usize>,
     /// Slot -> block linear index if touched this frame, else `NO_BLOCK`.
     slot_mark: Vec<u32>,
+    /// Band mode: per block of the grid, whether a pixel's band touches it.
+    marks: Vec<AtomicU8>,
+}
+
+impl Clone for IntegrateScratch {
+    fn clone(&self) -> Self {
+        // Scratch holds no state between frames.
+        Self::default()
+    }
 }
 
 /// What the per-block kernel needs (all `f32`, camera frame).
@@ -251,13 +261,76 @@ impl TsdfVolume {
             }
             out
         };
-        let slabs: Vec<Vec<usize>> = (brange[2].0..=brange[2].1)
-            .into_par_iter()
-            .map(cull)
-            .collect();
         scratch.touched.clear();
-        for s in slabs {
-            scratch.touched.extend(s);
+        if band {
+            // Open3D-style: the blocks around each pixel's truncation band.
+            let nb = self.index.len();
+            if scratch.marks.len() != nb {
+                scratch.marks = (0..nb).map(|_| AtomicU8::new(0)).collect();
+            } else {
+                scratch
+                    .marks
+                    .iter()
+                    .for_each(|m| m.store(0, Ordering::Relaxed));
+            }
+            let marks = &scratch.marks;
+            let depth = &scratch.depth;
+            let cam_o = frame.pose.translation.vector;
+            let rot = frame.pose.rotation.to_rotation_matrix().into_inner();
+            let inv_b = 1.0 / bsize;
+            let pad = 0.5 * vs;
+            let tr = trunc as f64;
+            (0..h).into_par_iter().for_each(|v| {
+                for u in 0..w {
+                    let d = depth[v * w + u];
+                    if d <= 0.0 {
+                        continue;
+                    }
+                    let ray = rot * intr.pixel_ray(u, v);
+                    let a = cam_o + ray * (d as f64 - tr);
+                    let b = cam_o + ray * (d as f64 + tr);
+                    let mut lo = [0usize; 3];
+                    let mut hi = [0usize; 3];
+                    let mut inside = true;
+                    for ax in 0..3 {
+                        let l = ((a[ax].min(b[ax]) - pad - origin[ax]) * inv_b).floor();
+                        let r = ((a[ax].max(b[ax]) + pad - origin[ax]) * inv_b).floor();
+                        let n = bdims[ax] as f64;
+                        if r < 0.0 || l >= n {
+                            inside = false;
+                            break;
+                        }
+                        lo[ax] = l.max(0.0) as usize;
+                        hi[ax] = r.min(n - 1.0) as usize;
+                    }
+                    if !inside {
+                        continue;
+                    }
+                    for bk in lo[2]..=hi[2] {
+                        for bj in lo[1]..=hi[1] {
+                            for bi in lo[0]..=hi[0] {
+                                marks[(bk * bdims[1] + bj) * bdims[0] + bi]
+                                    .store(1, Ordering::Relaxed);
+                            }
+                        }
+                    }
+                }
+            });
+            scratch.touched.extend(
+                marks
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, m)| m.load(Ordering::Relaxed) != 0)
+                    .map(|(b, _)| b),
+            );
+        } else {
+            let slabs: Vec<Vec<usize>> = (brange[2].0..=brange[2].1)
+                .into_par_iter()
+                .map(cull)
+                .collect();
+            for s in slabs {
+                scratch.touched.extend(s);
+            }
         }
 
         // Allocate in ascending order.

@@ -55,6 +55,10 @@
 //! Every query (`state`, `cast`, `render_depth`, `ground_maps`,
 //! `collision_grid`, `unknown_in_sphere`, `mesh`) takes `&self` and may be
 //! called from many threads at once. `integrate` takes `&mut self`.
+//!
+//! ## Example
+//!
+#![doc = include_str!("../README.md")]
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 mod cast;

@@ -3,7 +3,7 @@
 //! voxels), then the zero crossing of the trilinearly interpolated TSDF just
 //! before the first occupied voxel gives the surface's depth.
 
-use crate::volume::TsdfVolume;
+use crate::volume::{voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, NO_BLOCK};
 use nbv_core::nalgebra::{Isometry3, Point3};
 use nbv_core::{CameraIntrinsics, DepthImage, Ray, RayStop, StopRule};
 use rayon::prelude::*;
@@ -29,18 +29,50 @@ impl TsdfVolume {
             (g.z - 0.5 - base[2]) as f32,
         ];
         let (i, j, k) = (base[0] as i64, base[1] as i64, base[2] as i64);
-        let mut acc = 0.0f32;
-        for c in 0..8 {
-            let (dx, dy, dz) = (c & 1, (c >> 1) & 1, (c >> 2) & 1);
-            let v = self.voxel(i + dx, j + dy, k + dz)?;
-            if v.weight == 0 {
+        let mut vals = [0f32; 8];
+        let m = BLOCK_MASK as i64;
+        let in_grid = i >= 0
+            && j >= 0
+            && k >= 0
+            && ((i + 1) as usize) < self.dims[0]
+            && ((j + 1) as usize) < self.dims[1]
+            && ((k + 1) as usize) < self.dims[2];
+        if in_grid && (i & m) < m && (j & m) < m && (k & m) < m {
+            // All 8 corners in one block: one lookup.
+            let (iu, ju, ku) = (i as usize, j as usize, k as usize);
+            let b = self.block_linear(iu >> BLOCK_SHIFT, ju >> BLOCK_SHIFT, ku >> BLOCK_SHIFT);
+            let slot = self.index[b];
+            if slot == NO_BLOCK {
                 return None;
             }
-            let w = (if dx == 1 { fr[0] } else { 1.0 - fr[0] })
-                * (if dy == 1 { fr[1] } else { 1.0 - fr[1] })
-                * (if dz == 1 { fr[2] } else { 1.0 - fr[2] });
-            acc += w * v.value();
+            let block = &self.blocks[slot as usize];
+            let l0 = voxel_linear(iu & BLOCK_MASK, ju & BLOCK_MASK, ku & BLOCK_MASK);
+            for (c, val) in vals.iter_mut().enumerate() {
+                let off = (c & 1)
+                    + ((c >> 1) & 1) * BLOCK_SIDE
+                    + ((c >> 2) & 1) * BLOCK_SIDE * BLOCK_SIDE;
+                let v = block[l0 + off];
+                if v.weight == 0 {
+                    return None;
+                }
+                *val = v.value();
+            }
+        } else {
+            for (c, val) in vals.iter_mut().enumerate() {
+                let (dx, dy, dz) = ((c & 1) as i64, ((c >> 1) & 1) as i64, ((c >> 2) & 1) as i64);
+                let v = self.voxel(i + dx, j + dy, k + dz)?;
+                if v.weight == 0 {
+                    return None;
+                }
+                *val = v.value();
+            }
         }
+        let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+        let x00 = lerp(vals[0], vals[1], fr[0]);
+        let x10 = lerp(vals[2], vals[3], fr[0]);
+        let x01 = lerp(vals[4], vals[5], fr[0]);
+        let x11 = lerp(vals[6], vals[7], fr[0]);
+        let acc = lerp(lerp(x00, x10, fr[1]), lerp(x01, x11, fr[1]), fr[2]);
         Some(acc)
     }
 
@@ -81,23 +113,41 @@ impl TsdfVolume {
             return None;
         }
         let vs = self.cfg.voxel_size;
-        let step = 0.5 * vs;
-        let mut t = (hit.distance - 2.0 * vs).max(0.0);
-        let end = hit.distance + 1.5 * vs;
-        let mut prev: Option<(f64, f32)> = None;
-        while t <= end {
-            if let Some(f) = self.interpolate(&ray.at(t)) {
-                if let Some((tp, fp)) = prev {
-                    if fp >= 0.0 && f < 0.0 {
-                        let s = fp / (fp - f);
-                        return Some(tp + (t - tp) * s as f64);
-                    }
+        // The crossing lies within about a voxel of the entry into the first
+        // occupied voxel: bracket it with samples half a voxel apart,
+        // starting just before the entry and walking back while positive
+        // samples are missing.
+        let mut t_neg = hit.distance + 0.5 * vs;
+        let mut f_neg = self.interpolate(&ray.at(t_neg));
+        if f_neg.is_some_and(|f| f >= 0.0) {
+            // Interpolated value still positive at the voxel's middle: go deeper.
+            let t2 = hit.distance + vs;
+            match self.interpolate(&ray.at(t2)) {
+                Some(f) if f < 0.0 => {
+                    t_neg = t2;
+                    f_neg = Some(f);
                 }
-                prev = Some((t, f));
-            } else {
-                prev = None;
+                _ => return Some(hit.distance),
             }
-            t += step;
+        }
+        let Some(mut fb) = f_neg else {
+            return Some(hit.distance);
+        };
+        let mut tb = t_neg;
+        for _ in 0..4 {
+            let ta = (tb - 0.5 * vs).max(0.0);
+            let Some(fa) = self.interpolate(&ray.at(ta)) else {
+                break;
+            };
+            if fa >= 0.0 {
+                let s = fa / (fa - fb);
+                return Some(ta + (tb - ta) * s as f64);
+            }
+            if ta == 0.0 {
+                break;
+            }
+            tb = ta;
+            fb = fa;
         }
         Some(hit.distance)
     }

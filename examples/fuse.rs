@@ -1,0 +1,342 @@
+//! Fuses a recorded depth sequence in the TUM RGB-D layout into a TSDF
+//! volume (`nbv-tsdf`, M3D of the paper) and writes the mesh and a summary.
+//!
+//! ```text
+//! cargo run --release --example fuse -- DIR --voxel-size 0.011 --out OUTDIR \
+//!     [--trunc VOXELS] [--bounds xmin,ymin,zmin,xmax,ymax,zmax] \
+//!     [--fx F --fy F --cx C --cy C] [--min-range M] [--max-range M] \
+//!     [--max-frames N] [--band] [--render]
+//! ```
+//!
+//! DIR holds `depth.txt` (`timestamp filename` per line, `#` comments),
+//! 16-bit depth PNGs scaled by 5000 (1 unit = 0.2 mm), and `groundtruth.txt`
+//! (`timestamp tx ty tz qx qy qz qw`, camera-to-world poses of the optical
+//! frame). Each depth image takes the ground-truth pose with the nearest
+//! timestamp (within `--max-dt`, default 0.02 s; frames without one are
+//! skipped). Intrinsics default to the ASUS Xtion's (fx = fy = 570.3422,
+//! principal point at the image centre). Without `--bounds` the volume is
+//! the box around every measured point plus a 0.1 m margin.
+//!
+//! Writes `OUTDIR/mesh.ply` (binary PLY) and `OUTDIR/summary.json` with
+//! `frames`, `ms_per_frame_median` (integration only), `observed_voxels`,
+//! `occupied_voxels`, `memory_bytes` and more. `--band` integrates only the
+//! near-surface band (no free-space carving); `--render` also times depth
+//! rendering of the fused surface from every frame's pose
+//! (`ms_per_render_median`).
+
+use clap::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
+use nbv::core::nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
+use nbv::core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, VolumeMap};
+use nbv::tsdf::{TsdfConfig, TsdfVolume};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Parser, Debug)]
+#[command(about = "Fuse a TUM RGB-D depth sequence into a TSDF volume")]
+struct Args {
+    /// Dataset directory (TUM RGB-D layout).
+    dir: PathBuf,
+    /// Voxel edge, metres.
+    #[arg(long, default_value_t = 0.011)]
+    voxel_size: f64,
+    /// Output directory (created).
+    #[arg(long)]
+    out: PathBuf,
+    /// Truncation distance in voxels.
+    #[arg(long, default_value_t = 3.0)]
+    trunc: f64,
+    /// Volume bounds `xmin,ymin,zmin,xmax,ymax,zmax`, metres.
+    #[arg(long, allow_hyphen_values = true)]
+    bounds: Option<String>,
+    /// Focal length x, pixels.
+    #[arg(long, default_value_t = 570.3422)]
+    fx: f64,
+    /// Focal length y, pixels.
+    #[arg(long, default_value_t = 570.3422)]
+    fy: f64,
+    /// Principal point x, pixels (default: image centre).
+    #[arg(long, allow_negative_numbers = true)]
+    cx: Option<f64>,
+    /// Principal point y, pixels (default: image centre).
+    #[arg(long, allow_negative_numbers = true)]
+    cy: Option<f64>,
+    /// Closest valid depth, metres.
+    #[arg(long, default_value_t = 0.5)]
+    min_range: f64,
+    /// Farthest valid depth, metres.
+    #[arg(long, default_value_t = 3.5)]
+    max_range: f64,
+    /// Largest timestamp difference for the pose association, seconds.
+    #[arg(long, default_value_t = 0.02)]
+    max_dt: f64,
+    /// Fuse at most this many frames.
+    #[arg(long)]
+    max_frames: Option<usize>,
+    /// Near-surface band only (no free-space carving).
+    #[arg(long)]
+    band: bool,
+    /// Also time depth rendering from every frame's pose.
+    #[arg(long)]
+    render: bool,
+}
+
+type Error = Box<dyn std::error::Error>;
+
+fn read_lines(path: &Path) -> Result<Vec<Vec<String>>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(|l| l.split_whitespace().map(String::from).collect())
+        .collect())
+}
+
+fn parse_f64(s: &str, what: &str, path: &Path, line: usize) -> Result<f64, Error> {
+    s.parse::<f64>()
+        .map_err(|_| format!("{}:{line}: bad {what} {s:?}", path.display()).into())
+}
+
+/// `(timestamp, pose)` sorted by time.
+fn read_groundtruth(path: &Path) -> Result<Vec<(f64, Isometry3<f64>)>, Error> {
+    let mut out = Vec::new();
+    for (n, f) in read_lines(path)?.into_iter().enumerate() {
+        if f.len() < 8 {
+            return Err(format!(
+                "{}:{}: expected `timestamp tx ty tz qx qy qz qw`",
+                path.display(),
+                n + 1
+            )
+            .into());
+        }
+        let v: Vec<f64> = f[..8]
+            .iter()
+            .map(|s| parse_f64(s, "number", path, n + 1))
+            .collect::<Result<_, _>>()?;
+        let q = UnitQuaternion::from_quaternion(Quaternion::new(v[7], v[4], v[5], v[6]));
+        out.push((
+            v[0],
+            Isometry3::from_parts(Translation3::new(v[1], v[2], v[3]), q),
+        ));
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(out)
+}
+
+fn nearest(gt: &[(f64, Isometry3<f64>)], t: f64) -> Option<(f64, Isometry3<f64>)> {
+    let i = gt.partition_point(|(s, _)| *s < t);
+    [i.checked_sub(1), (i < gt.len()).then_some(i)]
+        .into_iter()
+        .flatten()
+        .map(|k| gt[k])
+        .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+}
+
+/// A 16-bit depth PNG scaled by 5000, as metres.
+fn read_depth_png(path: &Path) -> Result<DepthImage, Error> {
+    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let dec = png::Decoder::new(std::io::BufReader::new(file));
+    let mut reader = dec
+        .read_info()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| format!("{}: image too large", path.display()))?;
+    let mut buf = vec![0u8; size];
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    if info.bit_depth != png::BitDepth::Sixteen || info.color_type != png::ColorType::Grayscale {
+        return Err(format!(
+            "{}: expected a 16-bit grayscale depth PNG, got {:?} {:?}",
+            path.display(),
+            info.bit_depth,
+            info.color_type
+        )
+        .into());
+    }
+    let (w, h) = (info.width as usize, info.height as usize);
+    let data = buf[..w * h * 2]
+        .chunks_exact(2)
+        .map(|b| u16::from_be_bytes([b[0], b[1]]) as f32 / 5000.0)
+        .collect();
+    Ok(DepthImage::from_vec(w, h, data)?)
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn main() -> Result<(), Error> {
+    let args = Args::parse();
+    let depth_list = read_lines(&args.dir.join("depth.txt"))?;
+    let gt = read_groundtruth(&args.dir.join("groundtruth.txt"))?;
+    if gt.is_empty() {
+        return Err("groundtruth.txt has no poses".into());
+    }
+    let mut frames: Vec<(f64, PathBuf, Isometry3<f64>)> = Vec::new();
+    let mut unmatched = 0usize;
+    for (n, f) in depth_list.iter().enumerate() {
+        if f.len() < 2 {
+            return Err(format!("depth.txt:{}: expected `timestamp filename`", n + 1).into());
+        }
+        let t = parse_f64(&f[0], "timestamp", &args.dir.join("depth.txt"), n + 1)?;
+        match nearest(&gt, t) {
+            Some((s, pose)) if (s - t).abs() <= args.max_dt => {
+                frames.push((t, args.dir.join(&f[1]), pose))
+            }
+            _ => unmatched += 1,
+        }
+    }
+    if let Some(m) = args.max_frames {
+        frames.truncate(m);
+    }
+    if frames.is_empty() {
+        return Err(format!("no depth frame has a pose within {} s", args.max_dt).into());
+    }
+    let first = read_depth_png(&frames[0].1)?;
+    let intr = CameraIntrinsics {
+        width: first.width,
+        height: first.height,
+        fx: args.fx,
+        fy: args.fy,
+        cx: args.cx.unwrap_or((first.width as f64 - 1.0) / 2.0),
+        cy: args.cy.unwrap_or((first.height as f64 - 1.0) / 2.0),
+        min_range: args.min_range,
+        max_range: args.max_range,
+    };
+    intr.validate()?;
+
+    let bar_style = ProgressStyle::with_template(
+        "{msg:>10} [{bar:40}] {pos}/{len} frames ({elapsed}, eta {eta})",
+    )?
+    .progress_chars("=> ");
+
+    // Bounds: given, or the box around every measured point plus a margin.
+    let bounds = match &args.bounds {
+        Some(s) => {
+            let b: Vec<f64> = s
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|e| format!("--bounds {s:?}: {e}"))?;
+            if b.len() != 6 {
+                return Err(format!(
+                    "--bounds needs 6 numbers xmin,ymin,zmin,xmax,ymax,zmax, got {}",
+                    b.len()
+                )
+                .into());
+            }
+            Aabb::new(Point3::new(b[0], b[1], b[2]), Point3::new(b[3], b[4], b[5]))?
+        }
+        None => {
+            let bar = ProgressBar::new(frames.len() as u64).with_style(bar_style.clone());
+            bar.set_message("bounds");
+            let mut lo = Point3::new(f64::INFINITY, f64::INFINITY, f64::INFINITY);
+            let mut hi = -lo;
+            for (_, path, pose) in &frames {
+                let img = read_depth_png(path)?;
+                for v in (0..img.height).step_by(4) {
+                    for u in (0..img.width).step_by(4) {
+                        if let Some(d) = img.get(u, v) {
+                            let d = d as f64;
+                            if d < intr.min_range || d > intr.max_range {
+                                continue;
+                            }
+                            let p = pose * Point3::from(intr.pixel_ray(u, v) * d);
+                            lo = lo.inf(&p);
+                            hi = hi.sup(&p);
+                        }
+                    }
+                }
+                lo = lo.inf(&Point3::from(pose.translation.vector));
+                hi = hi.sup(&Point3::from(pose.translation.vector));
+                bar.inc(1);
+            }
+            bar.finish_and_clear();
+            if !lo.x.is_finite() {
+                return Err("no frame has a valid depth pixel".into());
+            }
+            let m = nbv::core::nalgebra::Vector3::repeat(0.1);
+            Aabb::new(lo - m, hi + m)?
+        }
+    };
+
+    let mut cfg = TsdfConfig::with_bounds(bounds, args.voxel_size, args.trunc);
+    cfg.carve_free_space = !args.band;
+    let mut map = TsdfVolume::new(cfg)?;
+    let bar = ProgressBar::new(frames.len() as u64).with_style(bar_style);
+    bar.set_message("fusing");
+    let mut times = Vec::with_capacity(frames.len());
+    let mut valid_pixels = 0usize;
+    for (t, path, pose) in &frames {
+        let image = read_depth_png(path)?;
+        let frame = DepthFrame {
+            image,
+            intrinsics: intr,
+            pose: *pose,
+            stamp: *t,
+        };
+        let start = Instant::now();
+        let st = map.integrate(&frame)?;
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+        valid_pixels += st.valid_pixels;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let total_ms: f64 = times.iter().sum();
+
+    let mut render_times = Vec::new();
+    if args.render {
+        for (_, _, pose) in &frames {
+            let start = Instant::now();
+            let img = map.render_depth(pose, &intr);
+            render_times.push(start.elapsed().as_secs_f64() * 1e3);
+            std::hint::black_box(img);
+        }
+    }
+
+    std::fs::create_dir_all(&args.out)?;
+    let start = Instant::now();
+    let mesh = map.mesh(None);
+    let mesh_ms = start.elapsed().as_secs_f64() * 1e3;
+    mesh.write_ply(args.out.join("mesh.ply"))?;
+    let b = map.bounds();
+    let summary = serde_json::json!({
+        "frames": frames.len(),
+        "frames_without_pose": unmatched,
+        "ms_per_frame_median": median(&mut times),
+        "ms_total_integration": total_ms,
+        "ms_per_render_median": if args.render { serde_json::json!(median(&mut render_times)) } else { serde_json::Value::Null },
+        "ms_mesh": mesh_ms,
+        "valid_pixels": valid_pixels,
+        "observed_voxels": map.observed_voxels(),
+        "occupied_voxels": map.occupied_voxels(),
+        "allocated_blocks": map.allocated_blocks(),
+        "memory_bytes": map.memory_bytes(),
+        "mesh_vertices": mesh.vertices.len(),
+        "mesh_triangles": mesh.triangles.len(),
+        "voxel_size": args.voxel_size,
+        "truncation": map.config().truncation,
+        "carve_free_space": !args.band,
+        "threads": rayon::current_num_threads(),
+        "bounds": [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z],
+        "dims": map.dims(),
+    });
+    std::fs::write(
+        args.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )?;
+    println!("{}", serde_json::to_string_pretty(&summary)?);
+    Ok(())
+}
