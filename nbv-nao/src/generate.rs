@@ -95,9 +95,9 @@ pub struct PrimitiveParams {
     /// (default 0.5).
     pub speed_fraction: f64,
     /// Mean angular rate of the head orientation, rad/s: sets the initial
-    /// duration `angle / head_rate` (default 0.25).
+    /// duration `angle / head_rate` (default 0.2).
     pub head_rate: f64,
-    /// Shortest primitive, seconds (default 1.0).
+    /// Shortest primitive, seconds (default 1.5).
     pub min_duration: f64,
     /// Longest primitive after stretching, seconds (default 10.0).
     pub max_duration: f64,
@@ -122,8 +122,8 @@ impl Default for PrimitiveParams {
             sub_step: 8,
             min_sub_samples: 2,
             speed_fraction: 0.5,
-            head_rate: 0.25,
-            min_duration: 1.0,
+            head_rate: 0.2,
+            min_duration: 1.5,
             max_duration: 10.0,
             com_margin: 0.015,
             orientation_tolerance: 2e-3,

@@ -293,15 +293,26 @@ pub fn convex_hull(mut pts: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
     let cross = |o: &Point2<f64>, a: &Point2<f64>, b: &Point2<f64>| {
         (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
     };
-    let mut hull: Vec<Point2<f64>> = Vec::with_capacity(pts.len() * 2);
-    for p in pts.iter().chain(pts.iter().rev().skip(1)) {
-        while hull.len() >= 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 1e-12 {
-            hull.pop();
+    let mut lower: Vec<Point2<f64>> = Vec::with_capacity(pts.len());
+    for p in &pts {
+        while lower.len() >= 2 && cross(&lower[lower.len() - 2], &lower[lower.len() - 1], p) <= 1e-12
+        {
+            lower.pop();
         }
-        hull.push(*p);
+        lower.push(*p);
     }
-    hull.pop();
-    hull
+    let mut upper: Vec<Point2<f64>> = Vec::with_capacity(pts.len());
+    for p in pts.iter().rev() {
+        while upper.len() >= 2 && cross(&upper[upper.len() - 2], &upper[upper.len() - 1], p) <= 1e-12
+        {
+            upper.pop();
+        }
+        upper.push(*p);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    lower
 }
 
 /// Whether `p` lies inside the convex counter-clockwise polygon shrunk by
@@ -327,4 +338,31 @@ pub fn signed_edge_distance(poly: &[Point2<f64>], p: &Point2<f64>) -> f64 {
         d = d.min(s);
     }
     d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hull_of_two_rectangles_is_their_bounding_rectangle() {
+        let mut pts = Vec::new();
+        for (y0, y1) in [(0.012, 0.1), (-0.1, -0.012)] {
+            for (x, y) in [(-0.047, y0), (0.11, y0), (0.11, y1), (-0.047, y1)] {
+                pts.push(Point2::new(x, y));
+            }
+        }
+        let h = convex_hull(pts);
+        assert_eq!(h.len(), 4, "{h:?}");
+        let area: f64 = (0..4)
+            .map(|i| {
+                let (a, b) = (h[i], h[(i + 1) % 4]);
+                a.x * b.y - b.x * a.y
+            })
+            .sum::<f64>()
+            * 0.5;
+        assert!((area - 0.157 * 0.2).abs() < 1e-12, "ccw area {area}");
+        assert!((signed_edge_distance(&h, &Point2::new(0.0, 0.0)) - 0.047).abs() < 1e-12);
+        assert!(signed_edge_distance(&h, &Point2::new(0.2, 0.0)) < 0.0);
+    }
 }

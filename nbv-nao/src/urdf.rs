@@ -398,15 +398,15 @@ fn rpy_z_onto(d: [f64; 3]) -> [f64; 3] {
 }
 
 fn v3(v: [f64; 3]) -> String {
-    format!("{:.6} {:.6} {:.6}", v[0], v[1], v[2])
+    format!("{} {} {}", v[0], v[1], v[2])
 }
 
 fn inertial(out: &mut String, mass: f64, com: [f64; 3]) {
     let i = 0.4 * mass * INERTIA_RADIUS * INERTIA_RADIUS;
     let _ = write!(
         out,
-        "    <inertial>\n      <origin xyz=\"{}\" rpy=\"0 0 0\"/>\n      <mass value=\"{mass:.6}\"/>\n      \
-         <inertia ixx=\"{i:.9}\" ixy=\"0\" ixz=\"0\" iyy=\"{i:.9}\" iyz=\"0\" izz=\"{i:.9}\"/>\n    </inertial>\n",
+        "    <inertial>\n      <origin xyz=\"{}\" rpy=\"0 0 0\"/>\n      <mass value=\"{mass}\"/>\n      \
+         <inertia ixx=\"{i}\" ixy=\"0\" ixz=\"0\" iyy=\"{i}\" iyz=\"0\" izz=\"{i}\"/>\n    </inertial>\n",
         v3(com)
     );
 }
@@ -427,14 +427,14 @@ fn shape(out: &mut String, name: &str, s: &Shape, side: Side) {
             name,
             side.flip(at),
             [0.0; 3],
-            &format!("<sphere radius=\"{r:.6}\"/>"),
+            &format!("<sphere radius=\"{r}\"/>"),
         ),
         Shape::Cylinder { r, len, axis, at } => collision(
             out,
             name,
             side.flip(at),
             rpy_z_onto(side.flip(axis)),
-            &format!("<cylinder radius=\"{r:.6}\" length=\"{len:.6}\"/>"),
+            &format!("<cylinder radius=\"{r}\" length=\"{len}\"/>"),
         ),
     }
 }
@@ -463,7 +463,7 @@ fn revolute(
         out,
         "  <joint name=\"{name}\" type=\"revolute\">\n    <parent link=\"{parent}\"/>\n    <child link=\"{child}\"/>\n    \
          <origin xyz=\"{}\" rpy=\"0 0 0\"/>\n    <axis xyz=\"{}\"/>\n    \
-         <limit lower=\"{:.6}\" upper=\"{:.6}\" velocity=\"{vmax:.5}\"/>\n",
+         <limit lower=\"{}\" upper=\"{}\" velocity=\"{vmax}\"/>\n",
         v3(origin),
         v3(axis),
         limits.0,
@@ -553,6 +553,9 @@ fn limb(out: &mut String, chain: &[JointSpec], side: Side) {
         link_close(out);
         parent = child;
     }
+    if chain.last().map(|j| j.name) != Some("AnkleRoll") {
+        return;
+    }
     let sole = format!("{}_sole", side.lower());
     fixed(
         out,
@@ -588,7 +591,7 @@ pub fn nao_urdf(mount: &CameraMount) -> String {
             &format!("torso_{k}"),
             *at,
             [0.0; 3],
-            &format!("<sphere radius=\"{r:.6}\"/>"),
+            &format!("<sphere radius=\"{r}\"/>"),
         );
     }
     link_close(&mut out);
@@ -627,7 +630,7 @@ pub fn nao_urdf(mount: &CameraMount) -> String {
         "Head_0",
         hat,
         rpy_z_onto([0.0, 1.0, 0.0]),
-        &format!("<cylinder radius=\"{hr:.6}\" length=\"{hl:.6}\"/>"),
+        &format!("<cylinder radius=\"{hr}\" length=\"{hl}\"/>"),
     );
     link_close(&mut out);
 
@@ -703,6 +706,11 @@ mod tests {
         let mimic: Vec<_> = revolute.iter().filter(|j| j.mimic.is_some()).collect();
         assert_eq!(mimic.len(), 1);
         assert_eq!(mimic[0].name, "RHipYawPitch");
+        let mut names: Vec<_> = robot.links.iter().map(|l| l.name.clone()).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), robot.links.len(), "link names are unique");
+        assert!(names.iter().any(|n| n == "l_sole") && names.iter().any(|n| n == "r_sole"));
         let mass: f64 = robot.links.iter().map(|l| l.inertial.mass.value).sum();
         assert!((mass - 5.35975).abs() < 1e-5, "total mass {mass}");
     }

@@ -1,0 +1,312 @@
+//! The primitive library: every sample keeps the soles fixed, the CoM
+//! inside the shrunk support polygon, the joints (mimic included) and head
+//! pitch within their limits and speeds; full trajectories reach their head
+//! target; sub-trajectories are prefixes cut every S samples; generation is
+//! deterministic and thread-count independent; the JSON file round-trips
+//! exactly and bad files are clear errors.
+//!
+//! In release builds the default (paper) parameters are used; debug builds
+//! use coarser Euler steps so that the suite stays fast.
+
+use nalgebra::{Point2, UnitQuaternion};
+use nbv_kin::KinWorkspace;
+use nbv_nao::euler::euler_rotation;
+use nbv_nao::model::signed_edge_distance;
+use nbv_nao::{
+    head_pitch_limits, CameraMount, EulerSampling, NaoError, NaoModel, PrimitiveLibrary,
+    PrimitiveParams, PrimitiveSet, LIBRARY_VERSION,
+};
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+fn params() -> PrimitiveParams {
+    let mut p = PrimitiveParams::default();
+    if cfg!(debug_assertions) {
+        let coarse = |s: EulerSampling| EulerSampling {
+            s_alpha: s.alpha_max / 1.0,
+            s_beta: s.beta_max / 1.0,
+            ..s
+        };
+        p.full = coarse(p.full);
+        p.exploration = coarse(p.exploration);
+        p.standard.yaw_step = PI / 4.0;
+    }
+    p
+}
+
+struct Fixture {
+    model: NaoModel,
+    params: PrimitiveParams,
+    lib: PrimitiveLibrary,
+    stats: nbv_nao::GenerationStats,
+}
+
+fn fixture() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
+    F.get_or_init(|| {
+        let model = NaoModel::load().unwrap();
+        let params = params();
+        let (lib, stats) = PrimitiveLibrary::generate(&model, &params).unwrap();
+        Fixture {
+            model,
+            params,
+            lib,
+            stats,
+        }
+    })
+}
+
+fn all_sets() -> [PrimitiveSet; 3] {
+    [
+        PrimitiveSet::Full,
+        PrimitiveSet::Standard,
+        PrimitiveSet::Exploration,
+    ]
+}
+
+#[test]
+fn every_sample_keeps_soles_com_limits_and_speeds() {
+    let f = fixture();
+    let m = &f.model;
+    let (l0, r0) = m.standing_soles();
+    let poly = m.support_polygon();
+    let mut ws = KinWorkspace::default();
+    let dt = f.lib.t_sampling;
+    let mut checked = 0usize;
+    for set in all_sets() {
+        assert!(!f.lib.set(set).is_empty(), "{} set is empty", set.name());
+        for p in f.lib.set(set) {
+            assert_eq!(p.samples[0], m.standing().q, "starts at standing");
+            for (k, (q, base)) in p.samples.iter().zip(&p.base_in_feet).enumerate() {
+                // Joint limits, mimic joints against their own limits too.
+                m.robot.forward_kinematics(q, &mut ws).unwrap();
+                let (lo, hi) = head_pitch_limits(q[m.joints.head_yaw]);
+                let hp = q[m.joints.head_pitch];
+                assert!(hp >= lo - 1e-9 && hp <= hi + 1e-9, "head pitch {hp} at {}", p.id.0);
+                let l = base * ws.link_pose(m.links.l_sole);
+                let r = base * ws.link_pose(m.links.r_sole);
+                for (a, b) in [(l, l0), (r, r0)] {
+                    let dp = (a.translation.vector - b.translation.vector).norm();
+                    let da = a.rotation.angle_to(&b.rotation);
+                    assert!(dp < 1e-3, "primitive {} sample {k}: sole moved {dp} m", p.id.0);
+                    assert!(da < 0.01, "primitive {} sample {k}: sole turned {da} rad", p.id.0);
+                }
+                let com = base * m.robot.center_of_mass(&ws);
+                let d = signed_edge_distance(&poly, &Point2::new(com.x, com.y));
+                assert!(
+                    d >= f.params.com_margin - 1e-6,
+                    "primitive {} sample {k}: CoM {d} m from the polygon edge",
+                    p.id.0
+                );
+                // Arms held.
+                for &a in &m.joints.arms {
+                    assert_eq!(q[a], p.samples[0][a]);
+                }
+                if k > 0 {
+                    let prev = &p.samples[k - 1];
+                    for j in 0..q.len() {
+                        let v = (q[j] - prev[j]).abs() / dt;
+                        let vmax = m.robot.joint_limits(j).velocity * f.params.speed_fraction;
+                        assert!(v <= vmax * (1.0 + 1e-9), "joint {j} at {v} rad/s");
+                    }
+                }
+                checked += 1;
+            }
+            // The recorded camera pose is FK of the last sample.
+            let last = p.samples.last().unwrap();
+            m.robot.forward_kinematics(last, &mut ws).unwrap();
+            let cam = p.base_in_feet.last().unwrap() * ws.link_pose(m.links.camera_optical);
+            assert!((cam.translation.vector - p.camera_in_feet.translation.vector).norm() < 1e-12);
+            assert!(cam.rotation.angle_to(&p.camera_in_feet.rotation) < 1e-12);
+            assert!((p.duration - (p.samples.len() - 1) as f64 * dt).abs() < 1e-12);
+        }
+    }
+    assert!(checked > 100);
+}
+
+#[test]
+fn full_trajectories_reach_their_head_target() {
+    // Tolerance: PrimitiveParams::orientation_tolerance (2e-3 rad).
+    let f = fixture();
+    let m = &f.model;
+    let mut ws = KinWorkspace::default();
+    for set in [PrimitiveSet::Full, PrimitiveSet::Exploration, PrimitiveSet::Standard] {
+        let mut n = 0;
+        for p in f.lib.set(set).iter().filter(|p| p.cut == 0) {
+            let last = p.samples.last().unwrap();
+            m.robot.forward_kinematics(last, &mut ws).unwrap();
+            let head = (p.base_in_feet.last().unwrap() * ws.link_pose(m.links.head)).rotation;
+            let err = head.angle_to(&euler_rotation(p.euler));
+            assert!(err < 2e-3, "primitive {} misses its target by {err} rad", p.id.0);
+            n += 1;
+        }
+        assert!(n > 0);
+    }
+}
+
+#[test]
+fn targets_come_from_eq_2_and_cuts_are_prefixes() {
+    let f = fixture();
+    let s = f.params.sub_step;
+    let triplets = f.params.full.triplets().unwrap();
+    let mut by_source: std::collections::BTreeMap<u32, Vec<&nbv_nao::MovementPrimitive>> =
+        Default::default();
+    for p in &f.lib.full {
+        assert_eq!(p.euler, triplets[p.source as usize]);
+        assert!(f.params.full.eq1(p.euler) <= 1.0 + 1e-9);
+        by_source.entry(p.source).or_default().push(p);
+    }
+    for prims in by_source.values() {
+        let whole = prims.iter().find(|p| p.cut == 0).expect("the uncut trajectory");
+        let k_l = whole.len();
+        let mut cuts: Vec<u32> = prims.iter().map(|p| p.cut).collect();
+        cuts.sort();
+        let expected: Vec<u32> = (0..)
+            .map(|i| (i * s) as u32)
+            .take_while(|&k| k_l >= k as usize + f.params.min_sub_samples)
+            .collect();
+        assert_eq!(cuts, expected);
+        for p in prims {
+            assert_eq!(p.len(), k_l - p.cut as usize);
+            assert_eq!(&whole.samples[..p.len()], &p.samples[..]);
+            assert_eq!(&whole.base_in_feet[..p.len()], &p.base_in_feet[..]);
+        }
+    }
+    let st = f.stats.full;
+    assert_eq!(st.targets, triplets.len());
+    assert_eq!(
+        st.trajectories
+            + st.dropped_unreachable
+            + st.dropped_unbalanced
+            + st.dropped_self_collision
+            + st.dropped_head_limits
+            + st.dropped_too_fast,
+        st.targets
+    );
+    assert_eq!(st.primitives, f.lib.full.len());
+}
+
+#[test]
+fn standard_set_moves_only_the_head() {
+    let f = fixture();
+    let m = &f.model;
+    let st = m.standing();
+    for p in &f.lib.standard {
+        for (q, b) in p.samples.iter().zip(&p.base_in_feet) {
+            assert_eq!(b, &st.base);
+            for j in 0..q.len() {
+                if j != m.joints.head_yaw && j != m.joints.head_pitch {
+                    assert_eq!(q[j], st.q[j]);
+                }
+            }
+        }
+        let last = p.samples.last().unwrap();
+        let (yaw, pitch) = (last[m.joints.head_yaw], last[m.joints.head_pitch]);
+        let r = UnitQuaternion::from_euler_angles(0.0, pitch, yaw);
+        assert!(r.angle_to(&euler_rotation(p.euler)) < 1e-9);
+    }
+}
+
+#[test]
+#[cfg_attr(debug_assertions, ignore = "the paper's sampling runs in release builds")]
+fn full_set_peers_sideways_and_has_the_papers_size() {
+    let f = fixture();
+    let (_, lateral) = f.lib.max_shifts(PrimitiveSet::Full);
+    assert!(lateral >= 0.08, "largest lateral camera shift {lateral} m");
+    // Table II has 321 whole-body and 47 pan-and-tilt primitives.
+    assert!(f.lib.full.len() >= 200 && f.lib.full.len() <= 450, "{}", f.lib.full.len());
+    assert!(f.lib.standard.len() >= 40 && f.lib.standard.len() <= 55);
+    assert!(f.lib.exploration.len() < f.lib.full.len());
+    let (_, expl_lat) = f.lib.max_shifts(PrimitiveSet::Exploration);
+    assert!(expl_lat < lateral, "exploration is the narrower set");
+}
+
+#[test]
+fn generation_is_deterministic_and_thread_independent() {
+    let f = fixture();
+    let mut p = f.params.clone();
+    p.parallel = false;
+    let (serial, _) = PrimitiveLibrary::generate(&f.model, &p).unwrap();
+    assert_eq!(serial, f.lib);
+}
+
+#[test]
+fn json_round_trips_exactly() {
+    let f = fixture();
+    let dir = std::env::temp_dir().join(format!("nbv-nao-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("lib.json");
+    f.lib.save_json(&path).unwrap();
+    let back = PrimitiveLibrary::load_json(&path).unwrap();
+    assert_eq!(back, f.lib);
+    let _ = std::fs::remove_dir_all(&dir);
+    let views = back.views(PrimitiveSet::Full);
+    assert_eq!(views.len(), back.full.len());
+    for (v, p) in views.iter().zip(&back.full) {
+        assert_eq!(v.id, p.id);
+        assert_eq!(v.camera_in_feet, p.camera_in_feet);
+        assert_eq!(back.get(p.id), Some(p));
+    }
+    assert!(back.get(nbv_core::PrimitiveId(99_999)).is_none());
+}
+
+#[test]
+fn bad_files_are_clear_errors() {
+    let f = fixture();
+    let json = f.lib.to_json().unwrap();
+    // Truncated.
+    let e = PrimitiveLibrary::from_json(&json[..json.len() / 2]).unwrap_err();
+    assert!(matches!(e, NaoError::Json { .. }), "{e}");
+    // Another version.
+    let v = json.replacen(
+        &format!("\"version\":{LIBRARY_VERSION}"),
+        "\"version\":999",
+        1,
+    );
+    assert_ne!(v, json);
+    let e = PrimitiveLibrary::from_json(&v).unwrap_err();
+    assert!(matches!(e, NaoError::VersionMismatch { found: 999, .. }), "{e}");
+    assert!(e.to_string().contains("999"));
+    // A sample with a missing joint.
+    let mut lib = f.lib.clone();
+    lib.full[0].samples[1].pop();
+    let e = PrimitiveLibrary::from_json(&lib.to_json().unwrap()).unwrap_err();
+    assert!(matches!(e, NaoError::Inconsistent { .. }), "{e}");
+    // A wrong duration.
+    let mut lib = f.lib.clone();
+    lib.full[0].duration += 0.5;
+    assert!(PrimitiveLibrary::from_json(&lib.to_json().unwrap()).is_err());
+    // Not a library at all.
+    assert!(PrimitiveLibrary::from_json("{\"version\": 1}").is_err());
+    assert!(PrimitiveLibrary::from_json("[1, 2]").is_err());
+    // Made for another camera mount.
+    let other = CameraMount {
+        position: [0.0, 0.0, 0.2],
+        ..CameraMount::default()
+    };
+    assert!(f
+        .lib
+        .check_compatible(f.model.robot.joint_names(), &other)
+        .is_err());
+    assert!(f
+        .lib
+        .check_compatible(f.model.robot.joint_names(), &f.model.mount)
+        .is_ok());
+    // A missing file.
+    let e = PrimitiveLibrary::load_json("/nonexistent/lib.json").unwrap_err();
+    assert!(matches!(e, NaoError::Io { .. }));
+}
+
+#[test]
+fn bad_parameters_are_errors() {
+    let m = &fixture().model;
+    let mut p = PrimitiveParams::default();
+    p.t_sampling = 0.0;
+    assert!(PrimitiveLibrary::generate(m, &p).is_err());
+    let mut p = PrimitiveParams::default();
+    p.full.gamma_max = f64::NAN;
+    assert!(PrimitiveLibrary::generate(m, &p).is_err());
+    let mut p = PrimitiveParams::default();
+    p.max_duration = 0.5;
+    assert!(PrimitiveLibrary::generate(m, &p).is_err());
+}
