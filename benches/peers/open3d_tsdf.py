@@ -25,7 +25,7 @@ W, H = 640, 480
 FX = FY = 570.3422
 CX, CY = 319.5, 239.5
 MIN_R, MAX_R = 0.5, 3.5
-BOUNDS = [-3.0, -2.5, 0.0, 3.0, 2.5, 1.5]
+BOUNDS = [-3.0, -2.5, -0.1, 3.0, 2.5, 1.5]  # below the floor so that it can be meshed
 
 
 def scene_depth(pose):

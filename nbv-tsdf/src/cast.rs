@@ -18,34 +18,39 @@
 
 use crate::volume::{
     voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, HAS_OCCUPIED, HAS_UNKNOWN,
-    NO_BLOCK,
+    NO_BLOCK, SUPER_SHIFT,
 };
+
+/// Voxels along a super-block's edge.
+const SUPER_VOXELS: i32 = 1 << SUPER_SHIFT;
 use nbv_core::nalgebra::Point3;
 use nbv_core::{Ray, RayHit, RayStop, Sphere, StopRule};
 
 impl TsdfVolume {
-    /// Whether a block with summary `s` at block coordinates `b` can be
-    /// crossed without looking at its voxels.
+    /// Whether a cube of `side` voxels (a block or a super-block) at cube
+    /// coordinates `b` with summary `s` can be crossed without looking at
+    /// its voxels.
     #[inline]
-    fn skippable(&self, s: u8, b: [i32; 3], stop: &StopRule<'_>) -> bool {
+    fn skippable(&self, s: u8, b: [i32; 3], side: i32, stop: &StopRule<'_>) -> bool {
         match stop {
             StopRule::Occupied => s & HAS_OCCUPIED == 0,
             StopRule::OccupiedOrUnknown => s == 0,
             StopRule::OccupiedOrUnknownInside(spheres) => {
                 s & HAS_OCCUPIED == 0
-                    && (s & HAS_UNKNOWN == 0 || !self.block_touches_spheres(b, spheres))
+                    && (s & HAS_UNKNOWN == 0 || !self.cube_touches_spheres(b, side, spheres))
             }
         }
     }
 
-    /// Whether any voxel centre of block `b` may lie inside one of the spheres.
-    fn block_touches_spheres(&self, b: [i32; 3], spheres: &[Sphere]) -> bool {
+    /// Whether any voxel centre of the cube `b` of `side` voxels may lie
+    /// inside one of the spheres.
+    fn cube_touches_spheres(&self, b: [i32; 3], side: i32, spheres: &[Sphere]) -> bool {
         let vs = self.cfg.voxel_size;
         spheres.iter().any(|s| {
             let mut d2 = 0.0;
             for (a, &ba) in b.iter().enumerate() {
-                let lo = self.origin[a] + (ba as f64 * BLOCK_SIDE as f64 + 0.5) * vs;
-                let hi = lo + (BLOCK_SIDE as f64 - 1.0) * vs;
+                let lo = self.origin[a] + (ba as f64 * side as f64 + 0.5) * vs;
+                let hi = lo + (side as f64 - 1.0) * vs;
                 let c = s.center[a];
                 let e = if c < lo {
                     lo - c
@@ -166,9 +171,23 @@ impl TsdfVolume {
                 idx[2] >> BLOCK_SHIFT,
             ];
             let bl = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
-            let s = self.summary[bl];
-            if self.skippable(s, b, stop) {
-                // Jump to the block's exit face.
+            // Two levels of skipping: the super-block, then the block.
+            let sb = [
+                idx[0] >> SUPER_SHIFT,
+                idx[1] >> SUPER_SHIFT,
+                idx[2] >> SUPER_SHIFT,
+            ];
+            let sl =
+                (sb[2] as usize * self.sdims[1] + sb[1] as usize) * self.sdims[0] + sb[0] as usize;
+            let jump = if self.skippable(self.super_summary[sl], sb, SUPER_VOXELS, stop) {
+                Some((sb, SUPER_VOXELS))
+            } else if self.skippable(self.summary[bl], b, BLOCK_SIDE as i32, stop) {
+                Some((b, BLOCK_SIDE as i32))
+            } else {
+                None
+            };
+            if let Some((cube, side)) = jump {
+                // Jump to the cube's exit face.
                 let mut texit = f32::INFINITY;
                 let mut ax = 0usize;
                 for a in 0..3 {
@@ -176,9 +195,9 @@ impl TsdfVolume {
                         continue;
                     }
                     let face = if step[a] > 0 {
-                        (b[a] + 1) * BLOCK_SIDE as i32
+                        (cube[a] + 1) * side
                     } else {
-                        b[a] * BLOCK_SIDE as i32
+                        cube[a] * side
                     };
                     let tt = (face as f32 - o[a]) * inv[a];
                     if tt < texit {
@@ -194,18 +213,12 @@ impl TsdfVolume {
                     return at_end(texit as f64);
                 }
                 for a in 0..3 {
-                    let lo = b[a] * BLOCK_SIDE as i32;
+                    let lo = cube[a] * side;
                     if a == ax {
-                        idx[a] = if step[a] > 0 {
-                            lo + BLOCK_SIDE as i32
-                        } else {
-                            lo - 1
-                        };
+                        idx[a] = if step[a] > 0 { lo + side } else { lo - 1 };
                     } else {
                         let p = (o[a] + d[a] * texit).floor() as i32;
-                        idx[a] = p
-                            .clamp(lo, lo + BLOCK_SIDE as i32 - 1)
-                            .clamp(0, dims[a] - 1);
+                        idx[a] = p.clamp(lo, lo + side - 1).clamp(0, dims[a] - 1);
                     }
                 }
                 if idx[ax] < 0 || idx[ax] >= dims[ax] {

@@ -22,7 +22,7 @@
 
 use crate::volume::{
     summarize, voxel_linear, Block, TsdfVolume, Voxel, BLOCK_SIDE, BLOCK_VOXELS, NO_BLOCK,
-    TSDF_SCALE,
+    SUPER_SIDE, TSDF_SCALE,
 };
 use nbv_core::geom::isometry_is_finite;
 use nbv_core::nalgebra::{Matrix3, Point3, Vector3};
@@ -407,6 +407,7 @@ impl TsdfVolume {
             self.summary[b as usize] = s;
             updated += n as usize;
         }
+        let mut last_super = usize::MAX;
 
         // Free the blocks allocated for this frame that stayed unknown.
         if self.blocks.len() > first_new {
@@ -425,6 +426,16 @@ impl TsdfVolume {
             }
             self.blocks.truncate(keep);
             self.block_coord.truncate(keep);
+        }
+        // Super-block summaries of every touched block (ascending, so runs repeat).
+        for &b in &scratch.touched {
+            let bc = self.block_coords(b);
+            let sl = (bc[2] / SUPER_SIDE * self.sdims[1] + bc[1] / SUPER_SIDE) * self.sdims[0]
+                + bc[0] / SUPER_SIDE;
+            if sl != last_super {
+                self.update_super(bc);
+                last_super = sl;
+            }
         }
 
         self.scratch = scratch;

@@ -14,6 +14,10 @@ use nbv_core::{
 pub const BLOCK_SIDE: usize = 8;
 pub(crate) const BLOCK_SHIFT: usize = 3;
 pub(crate) const BLOCK_MASK: usize = BLOCK_SIDE - 1;
+/// Blocks along each edge of a super-block.
+pub(crate) const SUPER_SIDE: usize = 4;
+/// log2 of the voxels along a super-block edge (32).
+pub(crate) const SUPER_SHIFT: usize = 5;
 /// Voxels per block.
 pub(crate) const BLOCK_VOXELS: usize = BLOCK_SIDE * BLOCK_SIDE * BLOCK_SIDE;
 /// Index value of an unallocated block.
@@ -76,6 +80,11 @@ pub struct TsdfVolume {
     pub(crate) index: Vec<u32>,
     /// Block coordinate -> `HAS_UNKNOWN | HAS_OCCUPIED` bits.
     pub(crate) summary: Vec<u8>,
+    /// Super-blocks of 4 x 4 x 4 blocks (32^3 voxels): the OR of their
+    /// blocks' summaries, for a second level of empty-space skipping.
+    pub(crate) super_summary: Vec<u8>,
+    /// Super-blocks along x, y, z.
+    pub(crate) sdims: [usize; 3],
     /// Allocated blocks. Boxed so that growing the vector moves pointers,
     /// not 2 KiB blocks (no transient doubling of the map's memory).
     #[allow(clippy::vec_box)]
@@ -117,7 +126,14 @@ impl TsdfVolume {
             });
         }
         let n = nblocks as usize;
+        let sdims = [
+            bdims[0].div_ceil(SUPER_SIDE),
+            bdims[1].div_ceil(SUPER_SIDE),
+            bdims[2].div_ceil(SUPER_SIDE),
+        ];
         Ok(Self {
+            super_summary: vec![HAS_UNKNOWN; sdims[0] * sdims[1] * sdims[2]],
+            sdims,
             origin: cfg.bounds.min.coords,
             cfg,
             dims,
@@ -151,6 +167,7 @@ impl TsdfVolume {
         std::mem::size_of::<Self>()
             + self.index.capacity() * 4
             + self.summary.capacity()
+            + self.super_summary.capacity()
             + self.blocks.capacity() * std::mem::size_of::<Box<Block>>()
             + self.blocks.len() * std::mem::size_of::<Block>()
             + self.block_coord.capacity() * 4
@@ -274,7 +291,22 @@ impl TsdfVolume {
         let block = &mut self.blocks[self.index[b] as usize];
         block[voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK)] = v;
         self.summary[b] = summarize(block, ext);
+        self.update_super(bc);
         true
+    }
+
+    /// Recomputes the super-block summary that contains block `bc`.
+    pub(crate) fn update_super(&mut self, bc: [usize; 3]) {
+        let sc = [bc[0] / SUPER_SIDE, bc[1] / SUPER_SIDE, bc[2] / SUPER_SIDE];
+        let mut s = 0u8;
+        for bk in sc[2] * SUPER_SIDE..((sc[2] + 1) * SUPER_SIDE).min(self.bdims[2]) {
+            for bj in sc[1] * SUPER_SIDE..((sc[1] + 1) * SUPER_SIDE).min(self.bdims[1]) {
+                for bi in sc[0] * SUPER_SIDE..((sc[0] + 1) * SUPER_SIDE).min(self.bdims[0]) {
+                    s |= self.summary[self.block_linear(bi, bj, bk)];
+                }
+            }
+        }
+        self.super_summary[(sc[2] * self.sdims[1] + sc[1]) * self.sdims[0] + sc[0]] = s;
     }
 
     /// The grid's box, world, metres.
@@ -300,6 +332,7 @@ impl PartialEq for TsdfVolume {
             && self.dims == other.dims
             && self.index == other.index
             && self.summary == other.summary
+            && self.super_summary == other.super_summary
             && self.block_coord == other.block_coord
             && self.blocks == other.blocks
     }
