@@ -64,6 +64,30 @@ pub(crate) fn compose(a: &FeetPose, o: &StepOffset) -> FeetPose {
     }
 }
 
+/// [`compose`] with `a.theta.sin_cos()` precomputed, for `a.theta` in
+/// `(-pi, pi]` and `|o.theta| <= pi`.
+#[inline]
+fn compose_sc(a: &FeetPose, (s, c): (f64, f64), o: &StepOffset) -> FeetPose {
+    FeetPose {
+        x: a.x + c * o.x - s * o.y,
+        y: a.y + s * o.x + c * o.y,
+        theta: wrap_small(a.theta + o.theta),
+    }
+}
+
+/// Wraps an angle known to lie in `(-3 pi, 3 pi]` to `(-pi, pi]`.
+#[inline]
+fn wrap_small(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if a > PI {
+        a - TAU
+    } else if a <= -PI {
+        a + TAU
+    } else {
+        a
+    }
+}
+
 /// Mirror between the left-foot convention and the right foot.
 #[inline]
 fn mirror(o: &StepOffset) -> StepOffset {
@@ -412,12 +436,13 @@ impl FootstepPlanner {
                 ws.nodes[n as usize].closed = iter;
                 expanded += 1;
                 let swing = node.leg.other();
+                let sc = node.pose.theta.sin_cos();
                 let si = leg_ix(swing);
                 let nsteps = ws.steps[si].len();
                 for s in 0..=nsteps {
                     let (landing, off) = if s < nsteps {
                         let o = ws.steps[si][s];
-                        (compose(&node.pose, &o), o)
+                        (compose_sc(&node.pose, sc, &o), o)
                     } else {
                         // Adjustment step towards the swing foot's goal.
                         let rel = step_offset(&node.pose, &q.goal[si], swing);
@@ -426,7 +451,7 @@ impl FootstepPlanner {
                             Leg::Left => c,
                             Leg::Right => mirror(&c),
                         };
-                        (compose(&node.pose, &o), o)
+                        (compose_sc(&node.pose, sc, &o), o)
                     };
                     let off_l = match swing {
                         Leg::Left => off,
