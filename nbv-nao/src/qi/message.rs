@@ -13,6 +13,7 @@
 //! | 24 | 4 | action id |
 
 use super::error::QiError;
+use std::io::Read;
 
 /// The magic that starts every header, big-endian on the wire.
 pub const MAGIC: u32 = 0x42de_ad42;
@@ -223,11 +224,25 @@ impl Message {
             source,
         })?;
         let header = Header::decode(&hb, max_body)?;
-        let mut body = vec![0u8; header.size as usize];
-        r.read_exact(&mut body).map_err(|source| QiError::Io {
-            context: "reading a message body".into(),
-            source,
-        })?;
+        // grow with the bytes that actually arrive rather than trusting the
+        // announced size up front
+        let mut body = Vec::with_capacity((header.size as usize).min(1 << 16));
+        (&mut *r)
+            .take(u64::from(header.size))
+            .read_to_end(&mut body)
+            .map_err(|source| QiError::Io {
+                context: "reading a message body".into(),
+                source,
+            })?;
+        if body.len() != header.size as usize {
+            return Err(QiError::Io {
+                context: "reading a message body".into(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::UnexpectedEof,
+                    format!("body ended after {} of {} bytes", body.len(), header.size),
+                ),
+            });
+        }
         Ok(Message { header, body })
     }
 }

@@ -19,9 +19,11 @@ use super::signature::Signature;
 /// dynamic values, lists of lists ...).
 pub const MAX_VALUE_DEPTH: usize = 64;
 
-/// Most zero-size elements (`v`, `()`) a list may announce: they take no
-/// bytes, so their count cannot be checked against the payload.
-pub const MAX_ZERO_SIZE_ELEMENTS: u64 = 65_536;
+/// Values a decoder may produce beyond one per payload byte. Every value
+/// but `v` and `()` consumes at least one byte, so a legitimate payload of
+/// `n` bytes decodes to at most about `n` values; this budget stops hostile
+/// ones (lists of tuples of voids) that would otherwise expand quadratically.
+pub const VALUE_BUDGET_SLACK: usize = 4096;
 
 /// A reference to a remote object (what a `o` value carries).
 #[derive(Debug, Clone, PartialEq)]
@@ -470,6 +472,7 @@ pub struct Reader<'a> {
     bytes: &'a [u8],
     pos: usize,
     depth: usize,
+    budget: usize,
 }
 
 impl<'a> Reader<'a> {
@@ -479,6 +482,10 @@ impl<'a> Reader<'a> {
             bytes,
             pos: 0,
             depth: 0,
+            budget: bytes
+                .len()
+                .saturating_mul(2)
+                .saturating_add(VALUE_BUDGET_SLACK),
         }
     }
 
@@ -517,11 +524,11 @@ impl<'a> Reader<'a> {
     fn read_count(&mut self, what: &'static str, min_size: usize) -> Result<usize, QiError> {
         let n = u64::from(self.read_u32(what)?);
         let rem = self.remaining() as u64;
-        let ok = if min_size == 0 {
-            n <= MAX_ZERO_SIZE_ELEMENTS
-        } else {
-            n.checked_mul(min_size as u64).is_some_and(|b| b <= rem)
-        };
+        // zero-size elements are charged one byte each: no real payload sends
+        // long lists of voids, and this keeps every count checkable
+        let ok = n
+            .checked_mul(min_size.max(1) as u64)
+            .is_some_and(|b| b <= rem);
         if !ok {
             return Err(QiError::LengthOverflow {
                 what,
@@ -554,6 +561,15 @@ impl<'a> Reader<'a> {
                 limit: MAX_VALUE_DEPTH,
             });
         }
+        if self.budget == 0 {
+            return Err(QiError::InvalidData {
+                reason: format!(
+                    "payload of {} bytes expands to more values than it can hold",
+                    self.bytes.len()
+                ),
+            });
+        }
+        self.budget -= 1;
         self.depth += 1;
         let r = self.read_inner(sig);
         self.depth -= 1;
