@@ -1,0 +1,426 @@
+//! The simulated NAO: a [`MotionExecutor`] that walks, leans and looks in an
+//! `nbv_sim::World` (Section III-E's WalkTo, ExecuteMovPrimitive,
+//! Observation and InitialScan, Section IV's set-up).
+//!
+//! - **InitialScan**: standing at the start pose, the head pans and tilts over
+//!   a grid of (yaw, pitch) values, capturing one frame at each.
+//! - **WalkTo**: the footstep plan is followed step by step; each step moves
+//!   one foot (with optional Gaussian placement noise), and the standing body
+//!   is checked against the true scene at every step.
+//! - **ExecuteMovPrimitive**: the primitive's joint samples are played with
+//!   the feet at the reached pose; every sample is checked against the true
+//!   scene. A contact stops the robot with [`ExecError::Contact`], which the
+//!   planner records.
+//! - **Observation**: from the primitive's final posture the head sweeps up
+//!   and down (offsets of HeadPitch within its yaw-dependent limits), one
+//!   frame per offset; then the primitive is played back to standing.
+//!
+//! Depth frames are rendered by ray casting the scene and the robot's own
+//! posed collision shapes; pixels that see the robot are set to "no return"
+//! before the frame is handed over, so the robot never enters its own map.
+//! Frames are stamped with the ground-truth sensor pose (optionally noisy,
+//! see [`SimNaoConfig::pose_noise`]).
+//!
+//! Robot time is accounted so that the report has Table II's WalkTo and
+//! ExecuteMovPrimitive + Observation rows: a step takes
+//! [`SimNaoConfig::step_duration`], a primitive its duration, a head sweep
+//! its angular travel over [`SimNaoConfig::head_speed`] plus one frame
+//! period per captured frame.
+
+use crate::library::{MovementPrimitive, PrimitiveLibrary};
+use crate::model::NaoModel;
+use crate::reach::{NaoPlan, NaoReachability};
+use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector3};
+use nbv_core::{
+    CameraIntrinsics, Candidate, DepthFrame, ExecError, ExecutionReport, FeetPose, FreeRegion,
+    MotionExecutor, PlanAttempt, PlanningContext, VolumeMap,
+};
+use nbv_kin::footstep::Leg;
+use nbv_kin::{Configuration, KinWorkspace, PosedShape};
+use nbv_sim::{DepthNoise, World};
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Configuration of [`SimulatedNao`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimNaoConfig {
+    /// Intrinsics of the rendered depth frames (default: the Xtion at 640 x 480).
+    pub capture: CameraIntrinsics,
+    /// Depth noise coefficient c of sigma_z = c z^2, 1/m (default 1.425e-3; 0 = no noise).
+    pub noise_coeff: f64,
+    /// Seed of every random draw (depth noise, placement noise) (default 0).
+    pub seed: u64,
+    /// Duration of one footstep, seconds (default 1.0: the NAO's cautious
+    /// walk of the paper, about 1.5 min per walk).
+    pub step_duration: f64,
+    /// Standard deviation of the footstep placement noise, metres (default 0).
+    pub placement_noise: f64,
+    /// Standard deviation of the heading noise per footstep, rad (default 0).
+    pub heading_noise: f64,
+    /// HeadYaw values of the initial scan, rad (default -1.8 to 1.8 in 0.3 steps).
+    pub scan_yaws: Vec<f64>,
+    /// HeadPitch values of the initial scan, rad, positive down (default -0.3, 0.1, 0.45).
+    pub scan_pitches: Vec<f64>,
+    /// HeadPitch offsets of the observation sweep, rad (default -0.3 to 0.3 in 0.15 steps).
+    pub observe_pitch_offsets: Vec<f64>,
+    /// Head speed of the sweeps, rad/s (default 0.3).
+    pub head_speed: f64,
+    /// Time per captured frame, seconds (default 0.5: the robot pauses for KinFu).
+    pub frame_period: f64,
+    /// Standard deviation of the sensor-pose noise handed to the map, metres
+    /// and radians (default 0: motion-capture accuracy is assumed perfect).
+    pub pose_noise: f64,
+    /// Radius of the vertical cylinder around the feet that counts as free in
+    /// the planning maps (the robot's own body), metres (default 0.25).
+    pub body_radius: f64,
+}
+
+impl Default for SimNaoConfig {
+    fn default() -> Self {
+        Self {
+            capture: CameraIntrinsics::xtion(),
+            noise_coeff: 1.425e-3,
+            seed: 0,
+            step_duration: 1.0,
+            placement_noise: 0.0,
+            heading_noise: 0.0,
+            scan_yaws: (0..13).map(|k| -1.8 + 0.3 * k as f64).collect(),
+            scan_pitches: vec![-0.3, 0.1, 0.45],
+            observe_pitch_offsets: vec![-0.3, -0.15, 0.0, 0.15, 0.3],
+            head_speed: 0.3,
+            frame_period: 0.5,
+            pose_noise: 0.0,
+            body_radius: 0.25,
+        }
+    }
+}
+
+/// A plan of the simulated NAO (the NAO's reachability proof) plus what it
+/// was made from, kept so that pictures can show it.
+pub type SimPlan = NaoPlan;
+
+/// The footsteps and view of one executed plan, for pictures and reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkRecord {
+    /// Feet pose before the walk.
+    pub from: FeetPose,
+    /// Feet pose reached.
+    pub to: FeetPose,
+    /// The footstep centres, `true` for the left foot.
+    pub steps: Vec<(bool, FeetPose)>,
+}
+
+/// The simulated NAO in a simulated world.
+pub struct SimulatedNao {
+    model: Arc<NaoModel>,
+    library: Arc<PrimitiveLibrary>,
+    reach: NaoReachability,
+    world: Arc<World>,
+    config: SimNaoConfig,
+    feet: FeetPose,
+    rng: StdRng,
+    clock: f64,
+    ws: KinWorkspace,
+    kin_shapes: Vec<PosedShape>,
+    sim_shapes: Vec<nbv_sim::PosedShape>,
+    /// Final posture of the last executed primitive (world base pose, q),
+    /// observed from by `observe`.
+    posture: Option<(Configuration, f64)>,
+    walks: Vec<WalkRecord>,
+}
+
+impl std::fmt::Debug for SimulatedNao {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimulatedNao").field("feet", &self.feet).field("clock", &self.clock).finish()
+    }
+}
+
+fn exec_err(e: impl std::fmt::Display) -> ExecError {
+    ExecError::Other(e.to_string())
+}
+
+impl SimulatedNao {
+    /// A simulated NAO standing at `start` in `world`, planning with `reach`
+    /// (which owns the primitive library it checks) and playing primitives
+    /// of `library`. Errors when the config has non-finite or negative values
+    /// or the start pose is not finite.
+    pub fn new(
+        model: Arc<NaoModel>,
+        library: Arc<PrimitiveLibrary>,
+        reach: NaoReachability,
+        world: Arc<World>,
+        start: FeetPose,
+        config: SimNaoConfig,
+    ) -> Result<Self, ExecError> {
+        start.validate().map_err(|e| ExecError::InvalidRequest(format!("start pose: {e}")))?;
+        config.capture.validate().map_err(|e| ExecError::InvalidRequest(format!("capture intrinsics: {e}")))?;
+        for (what, v) in [
+            ("noise_coeff", config.noise_coeff),
+            ("step_duration", config.step_duration),
+            ("placement_noise", config.placement_noise),
+            ("heading_noise", config.heading_noise),
+            ("frame_period", config.frame_period),
+            ("pose_noise", config.pose_noise),
+            ("body_radius", config.body_radius),
+        ] {
+            if !v.is_finite() || v < 0.0 {
+                return Err(ExecError::InvalidRequest(format!("{what} must be finite and >= 0, got {v}")));
+            }
+        }
+        if !config.head_speed.is_finite() || config.head_speed <= 0.0 {
+            return Err(ExecError::InvalidRequest(format!("head_speed must be > 0, got {}", config.head_speed)));
+        }
+        let rng = StdRng::seed_from_u64(config.seed);
+        Ok(Self {
+            model,
+            library,
+            reach,
+            world,
+            config,
+            feet: start,
+            rng,
+            clock: 0.0,
+            ws: KinWorkspace::default(),
+            kin_shapes: Vec::new(),
+            sim_shapes: Vec::new(),
+            posture: None,
+            walks: Vec::new(),
+        })
+    }
+
+    /// Robot time elapsed, seconds.
+    pub fn clock(&self) -> f64 {
+        self.clock
+    }
+
+    /// The walks executed so far, in order.
+    pub fn walks(&self) -> &[WalkRecord] {
+        &self.walks
+    }
+
+    /// The reachability checker.
+    pub fn reachability(&self) -> &NaoReachability {
+        &self.reach
+    }
+
+    /// The true feet pose now.
+    pub fn true_feet(&self) -> FeetPose {
+        self.feet
+    }
+
+    /// Poses the robot's collision shapes for `config` (base in the world).
+    fn pose_body(&mut self, config: &Configuration) -> Result<(), ExecError> {
+        self.model.posed_shapes(config, &mut self.ws, &mut self.kin_shapes).map_err(exec_err)?;
+        self.sim_shapes.clear();
+        self.sim_shapes.extend(self.kin_shapes.iter().map(|s| (s.pose, s.shape.clone())));
+        Ok(())
+    }
+
+    /// Checks the posed body against the true scene.
+    fn check_contact(&self, what: &str) -> Result<(), ExecError> {
+        match self.world.try_first_contact(&self.sim_shapes) {
+            Ok(None) => Ok(()),
+            Ok(Some(c)) => {
+                let link = self
+                    .kin_shapes
+                    .get(c.shape)
+                    .and_then(|s| self.model.robot.link_names().get(s.link))
+                    .map(String::as_str)
+                    .unwrap_or("?");
+                Err(ExecError::Contact { what: format!("{what}: link {link} touches '{}'", c.object) })
+            }
+            Err(e) => Err(exec_err(e)),
+        }
+    }
+
+    /// A configuration in the world: the feet frame at `feet`, the torso at
+    /// `base_in_feet`, joints `q`.
+    fn world_config(feet: &FeetPose, base_in_feet: &Isometry3<f64>, q: &[f64]) -> Configuration {
+        Configuration { base: feet.to_isometry() * base_in_feet, q: q.to_vec() }
+    }
+
+    /// Renders one frame from `config` and hands it to `sink`.
+    fn capture(&mut self, config: &Configuration, sink: &mut dyn FnMut(DepthFrame)) -> Result<(), ExecError> {
+        let cam = self.model.camera_pose(config, &mut self.ws).map_err(exec_err)?;
+        self.pose_body(config)?;
+        let noise = (self.config.noise_coeff > 0.0).then(|| DepthNoise::from_rng(&mut self.rng, self.config.noise_coeff));
+        let (mut image, mask) =
+            self.world.render_depth(&cam, &self.config.capture, &self.sim_shapes, noise).map_err(exec_err)?;
+        for (d, m) in image.data.iter_mut().zip(&mask) {
+            if *m {
+                *d = 0.0;
+            }
+        }
+        let pose = if self.config.pose_noise > 0.0 {
+            let n = Normal::new(0.0, self.config.pose_noise).map_err(exec_err)?;
+            let t = Vector3::new(n.sample(&mut self.rng), n.sample(&mut self.rng), n.sample(&mut self.rng));
+            let r = Vector3::new(n.sample(&mut self.rng), n.sample(&mut self.rng), n.sample(&mut self.rng));
+            Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r)) * cam
+        } else {
+            cam
+        };
+        self.clock += self.config.frame_period;
+        sink(DepthFrame { image, intrinsics: self.config.capture, pose, stamp: self.clock });
+        Ok(())
+    }
+
+    fn primitive(&self, plan: &NaoPlan) -> Result<&MovementPrimitive, ExecError> {
+        self.library
+            .get(plan.primitive)
+            .ok_or_else(|| ExecError::InvalidRequest(format!("primitive {:?} is not in the library", plan.primitive)))
+    }
+
+    /// Plays the footsteps; returns the robot time.
+    fn walk(&mut self, plan: &NaoPlan) -> Result<(f64, usize), ExecError> {
+        let standing = self.model.standing();
+        let (l0, r0) = self.model.standing_soles();
+        let start = self.feet;
+        let feet_iso = start.to_isometry();
+        let mut left = planar(&(feet_iso * l0));
+        let mut right = planar(&(feet_iso * r0));
+        let mut record = WalkRecord { from: start, to: start, steps: Vec::new() };
+        let mut t = 0.0;
+        let place = Normal::new(0.0, self.config.placement_noise.max(1e-300)).map_err(exec_err)?;
+        let turn = Normal::new(0.0, self.config.heading_noise.max(1e-300)).map_err(exec_err)?;
+        for step in &plan.footsteps.steps {
+            let mut p = step.pose;
+            if self.config.placement_noise > 0.0 {
+                p.x += place.sample(&mut self.rng);
+                p.y += place.sample(&mut self.rng);
+            }
+            if self.config.heading_noise > 0.0 {
+                p.theta += turn.sample(&mut self.rng);
+            }
+            match step.leg {
+                Leg::Left => left = p,
+                Leg::Right => right = p,
+            }
+            record.steps.push((step.leg == Leg::Left, p));
+            t += self.config.step_duration;
+            self.feet = midpoint(&left, &right);
+            let c = Self::world_config(&self.feet, &standing.base, &standing.q);
+            self.pose_body(&c)?;
+            if let Err(e) = self.check_contact("walking") {
+                self.clock += t;
+                record.to = self.feet;
+                self.walks.push(record);
+                return Err(e);
+            }
+        }
+        // The footstep planner stops within its goal tolerance; the robot
+        // stands where its feet are.
+        if plan.footsteps.steps.is_empty() {
+            self.feet = start;
+        }
+        record.to = self.feet;
+        self.walks.push(record);
+        Ok((t, plan.footsteps.steps.len()))
+    }
+}
+
+fn planar(iso: &Isometry3<f64>) -> FeetPose {
+    let x = iso.rotation * Vector3::x();
+    FeetPose::new(iso.translation.x, iso.translation.y, x.y.atan2(x.x))
+}
+
+fn midpoint(a: &FeetPose, b: &FeetPose) -> FeetPose {
+    let d = nbv_core::geom::wrap_angle(b.theta - a.theta);
+    FeetPose::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), nbv_core::geom::wrap_angle(a.theta + 0.5 * d))
+}
+
+impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
+    type Plan = SimPlan;
+
+    fn initial_scan(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError> {
+        let t0 = self.clock;
+        let standing = self.model.standing();
+        let (hy, hp) = (self.model.joints.head_yaw, self.model.joints.head_pitch);
+        let yaws = self.config.scan_yaws.clone();
+        let pitches = self.config.scan_pitches.clone();
+        let mut last = (0.0, 0.0);
+        for (k, &pitch) in pitches.iter().enumerate() {
+            // Serpentine: sweep left-to-right, then right-to-left.
+            let row: Vec<f64> = if k % 2 == 0 { yaws.clone() } else { yaws.iter().rev().copied().collect() };
+            for yaw in row {
+                let mut q = standing.q.clone();
+                q[hy] = yaw;
+                let (lo, hi) = crate::head_pitch_limits(yaw);
+                q[hp] = pitch.clamp(lo, hi);
+                self.clock += ((yaw - last.0).abs().max((q[hp] - last.1).abs())) / self.config.head_speed;
+                last = (yaw, q[hp]);
+                let c = Self::world_config(&self.feet, &standing.base, &q);
+                self.capture(&c, sink)?;
+            }
+        }
+        Ok(self.clock - t0)
+    }
+
+    fn plan(&mut self, ctx: &PlanningContext<'_, M>, candidate: &Candidate) -> Result<PlanAttempt<SimPlan>, ExecError> {
+        self.reach.plan(ctx, candidate).map_err(ExecError::from)
+    }
+
+    fn execute(&mut self, plan: &SimPlan) -> Result<ExecutionReport, ExecError> {
+        self.posture = None;
+        let (walk_s, steps) = self.walk(plan)?;
+        self.clock += walk_s;
+        let prim = self.primitive(plan)?.clone();
+        let dt = if prim.samples.len() > 1 { prim.duration / (prim.samples.len() - 1) as f64 } else { 0.0 };
+        for (k, (q, base)) in prim.samples.iter().zip(&prim.base_in_feet).enumerate() {
+            let c = Self::world_config(&self.feet, base, q);
+            self.pose_body(&c)?;
+            if let Err(e) = self.check_contact(&format!("primitive {:?} sample {k}", prim.id)) {
+                self.clock += k as f64 * dt;
+                return Err(e);
+            }
+        }
+        self.clock += prim.duration;
+        if let (Some(q), Some(base)) = (prim.samples.last(), prim.base_in_feet.last()) {
+            self.posture = Some((Self::world_config(&self.feet, base, q), prim.duration));
+        }
+        Ok(ExecutionReport { walk_s, primitive_s: prim.duration, steps })
+    }
+
+    fn observe(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError> {
+        let t0 = self.clock;
+        let (config, back) = match self.posture.take() {
+            Some(p) => p,
+            None => {
+                let s = self.model.standing();
+                (Self::world_config(&self.feet, &s.base, &s.q), 0.0)
+            }
+        };
+        let (hy, hp) = (self.model.joints.head_yaw, self.model.joints.head_pitch);
+        let (lo, hi) = crate::head_pitch_limits(config.q[hy]);
+        let p0 = config.q[hp];
+        let mut last = p0;
+        let offsets = self.config.observe_pitch_offsets.clone();
+        for off in offsets {
+            let mut c = config.clone();
+            c.q[hp] = (p0 + off).clamp(lo, hi);
+            self.clock += (c.q[hp] - last).abs() / self.config.head_speed;
+            last = c.q[hp];
+            self.pose_body(&c)?;
+            self.check_contact("observation sweep")?;
+            self.capture(&c, sink)?;
+        }
+        // Back to the primitive's final head pitch, then back to standing.
+        self.clock += (last - p0).abs() / self.config.head_speed + back;
+        Ok(self.clock - t0)
+    }
+
+    fn feet_pose(&self) -> Result<FeetPose, ExecError> {
+        Ok(self.feet)
+    }
+
+    fn body_regions(&self) -> Vec<FreeRegion> {
+        vec![FreeRegion::Cylinder {
+            center: Point2::new(self.feet.x, self.feet.y),
+            radius: self.config.body_radius,
+            z_min: f64::NEG_INFINITY,
+            z_max: f64::INFINITY,
+        }]
+    }
+}
