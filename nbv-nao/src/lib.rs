@@ -1,5 +1,24 @@
 //! nbv-nao: the NAO model, movement primitives, reachability and executors
-//! (filled in by issues 6, 8 and 9).
+//! (issues 6, 8 and 9).
+//!
+//! | module | paper | what |
+//! |---|---|---|
+//! | [`urdf`] | Section IV-A (NAO H25 + Xtion on the head) | the project's NAO URDF, generated from a template with the camera mount as a parameter ([`nao_urdf`]) |
+//! | [`model`] | | [`NaoModel`]: the URDF loaded with nbv-kin, link and joint ids, standing posture, support polygon, self-collision pairs |
+//! | [`head_limits`] | | HeadPitch limits as a function of HeadYaw |
+//! | [`euler`] | eq. (1)-(2), Table I | the admissible head orientations and their sampling |
+//! | [`generate`] | Section III-A | whole-body trajectories with nbv-kin's IK, the sub-trajectory cut, the standard and exploration sets |
+//! | [`library`] | Section III-A, III-B | [`PrimitiveLibrary`], its JSON format, [`nbv_core::PrimitiveView`]s for the view generator |
+//! | [`reach`] | Algorithm 1 line 20, Section III-E | [`NaoReachability`]: CheckMovPrimitiveCollisions + PlanWalkTo |
+//!
+//! ```no_run
+//! use nbv_nao::{NaoModel, PrimitiveLibrary, PrimitiveParams, PrimitiveSet};
+//! let model = NaoModel::load()?;
+//! let (lib, stats) = PrimitiveLibrary::generate(&model, &PrimitiveParams::default())?;
+//! println!("{} whole-body primitives in {:.2} s", lib.full.len(), stats.elapsed_s);
+//! let views = lib.views(PrimitiveSet::Full); // for nbv-views
+//! # Ok::<(), nbv_nao::NaoError>(())
+//! ```
 
 pub mod error;
 pub mod euler;

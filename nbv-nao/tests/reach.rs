@@ -1,0 +1,239 @@
+//! Reachability (Algorithm 1, line 20): a primitive that sweeps the body
+//! through an occupied cell of M'3D is a `PrimitiveCollision`, a free one
+//! goes on to the footstep planner, a walled-in goal is `WalkInfeasible`,
+//! and an unknown primitive id is an error.
+
+use nalgebra::{Point2, Point3};
+use nbv_core::{
+    Aabb, Candidate, FeetPose, Grid2D, GroundMaps, GroundMapParams, IntegrationStats, MapError,
+    PlanOutcome, PlanningContext, Poi, PrimitiveId, Ray, RayHit, RayStop, StopRule, VoxelGrid,
+    VoxelState, VolumeMap,
+};
+use nbv_nao::euler::EulerSampling;
+use nbv_nao::{NaoModel, NaoReachability, PrimitiveLibrary, PrimitiveParams, PrimitiveSet};
+use std::f64::consts::PI;
+use std::sync::{Arc, OnceLock};
+
+/// A map that is never read by `plan` (only the grids in the context are).
+struct NoMap;
+
+impl VolumeMap for NoMap {
+    fn voxel_size(&self) -> f64 {
+        0.011
+    }
+    fn bounds(&self) -> Aabb {
+        Aabb::new(Point3::origin(), Point3::new(4.0, 3.0, 1.0)).unwrap()
+    }
+    fn state(&self, _p: Point3<f64>) -> VoxelState {
+        VoxelState::Unknown
+    }
+    fn integrate(&mut self, _f: &nbv_core::DepthFrame) -> Result<IntegrationStats, MapError> {
+        Ok(IntegrationStats::default())
+    }
+    fn cast(&self, _r: &Ray, max_range: f64, _s: &StopRule<'_>) -> RayHit {
+        RayHit {
+            distance: max_range,
+            stop: RayStop::MaxRange,
+        }
+    }
+    fn ground_maps(&self, _p: &GroundMapParams) -> Result<GroundMaps, MapError> {
+        Err(MapError::InvalidParameter("not used".into()))
+    }
+    fn collision_grid(&self, _p: &GroundMapParams) -> Result<VoxelGrid, MapError> {
+        Err(MapError::InvalidParameter("not used".into()))
+    }
+    fn unknown_in_sphere(&self, _c: Point3<f64>, _r: f64) -> usize {
+        0
+    }
+}
+
+fn reach() -> &'static NaoReachability {
+    static R: OnceLock<NaoReachability> = OnceLock::new();
+    R.get_or_init(|| {
+        let model = NaoModel::load().unwrap();
+        // A small library is enough here: a few whole-body targets.
+        let mut p = PrimitiveParams::default();
+        p.full = EulerSampling {
+            s_alpha: PI / 6.0,
+            s_beta: PI / 6.0,
+            ..EulerSampling::default()
+        };
+        p.exploration = p.full;
+        p.standard.yaw_step = PI / 4.0;
+        let (lib, _) = PrimitiveLibrary::generate(&model, &p).unwrap();
+        NaoReachability::new(Arc::new(model), Arc::new(lib)).unwrap()
+    })
+}
+
+/// A 4 m x 3 m floor at 5 cm cells; `walls` are occupied (x0, y0, x1, y1) boxes.
+fn maps(walls: &[(f64, f64, f64, f64)]) -> (GroundMaps, VoxelGrid) {
+    let mut m2d = Grid2D::filled(Point2::origin(), 0.05, 80, 60, false).unwrap();
+    let mut grid = VoxelGrid::new(Point3::new(0.0, 0.0, 0.15), 0.05, [80, 60, 14]).unwrap();
+    for &(x0, y0, x1, y1) in walls {
+        for j in 0..60 {
+            for i in 0..80 {
+                let c = m2d.cell_center(i, j);
+                if c.x >= x0 && c.x <= x1 && c.y >= y0 && c.y <= y1 {
+                    *m2d.get_mut(i, j).unwrap() = true;
+                    for k in 0..14 {
+                        grid.set(i, j, k, true);
+                    }
+                }
+            }
+        }
+    }
+    let mu = Grid2D::like(&m2d, false);
+    (GroundMaps::from_m2d_mu(m2d, mu, 2), grid)
+}
+
+fn candidate(feet: FeetPose, id: PrimitiveId) -> Candidate {
+    Candidate {
+        view: feet.to_isometry(),
+        feet,
+        primitive: id,
+        aim: Point3::new(feet.x + 1.0, feet.y, 0.3),
+    }
+}
+
+/// The full-set primitive whose camera goes farthest forward.
+fn forward_leaner(r: &NaoReachability) -> PrimitiveId {
+    r.library
+        .full
+        .iter()
+        .max_by(|a, b| {
+            a.camera_in_feet
+                .translation
+                .x
+                .total_cmp(&b.camera_in_feet.translation.x)
+        })
+        .unwrap()
+        .id
+}
+
+#[test]
+fn free_space_is_feasible_with_a_walk_plan() {
+    let r = reach();
+    let (ground, grid) = maps(&[]);
+    let params = GroundMapParams::default();
+    let poi = Poi {
+        center: Point3::new(3.0, 1.5, 0.5),
+        radius: 0.5,
+    };
+    let ctx = PlanningContext {
+        map: &NoMap,
+        poi: &poi,
+        feet: FeetPose::new(1.0, 1.5, 0.0),
+        ground: &ground,
+        collision: &grid,
+        ground_params: &params,
+    };
+    let id = forward_leaner(r);
+    let a = r
+        .plan(&ctx, &candidate(FeetPose::new(2.0, 1.5, 0.0), id))
+        .unwrap();
+    match a.outcome {
+        PlanOutcome::Feasible(p) => {
+            assert_eq!(p.primitive, id);
+            assert!(p.footsteps.steps.len() >= 2, "1 m walk needs steps");
+            assert_eq!(p.feet_goal, FeetPose::new(2.0, 1.5, 0.0));
+        }
+        other => panic!("expected feasible, got {other:?}"),
+    }
+    assert!(a.collision_s >= 0.0 && a.walk_plan_s > 0.0);
+}
+
+#[test]
+fn a_box_in_front_of_the_leaning_camera_is_a_primitive_collision() {
+    let r = reach();
+    let id = forward_leaner(r);
+    let prim = r.library.get(id).unwrap();
+    let feet = FeetPose::new(2.0, 1.5, 0.0);
+    // A single occupied cell where the final camera is.
+    let cam = feet.to_isometry() * prim.camera_in_feet;
+    let (ground, mut grid) = maps(&[]);
+    let c = grid.cell_of(&Point3::from(cam.translation.vector)).unwrap();
+    grid.set(c[0], c[1], c[2], true);
+    let params = GroundMapParams::default();
+    let poi = Poi {
+        center: Point3::new(3.0, 1.5, 0.5),
+        radius: 0.5,
+    };
+    let ctx = PlanningContext {
+        map: &NoMap,
+        poi: &poi,
+        feet: FeetPose::new(1.0, 1.5, 0.0),
+        ground: &ground,
+        collision: &grid,
+        ground_params: &params,
+    };
+    let a = r.plan(&ctx, &candidate(feet, id)).unwrap();
+    assert_eq!(a.outcome, PlanOutcome::PrimitiveCollision);
+    assert_eq!(a.walk_plan_s, 0.0, "no walk planned after a collision");
+    // The standing robot (the standard set's motionless view) placed 0.5 m
+    // behind the same cell does not touch it.
+    let still = r.library.standard.iter().find(|p| p.len() == 1).unwrap().id;
+    let contact = r
+        .check_primitive(still, FeetPose::new(cam.translation.x - 0.5, 1.5, 0.0), &grid)
+        .unwrap();
+    assert!(!contact.hit);
+}
+
+#[test]
+fn a_walled_in_goal_is_walk_infeasible() {
+    let r = reach();
+    // A wall across the room at x in [1.8, 2.0], with the goal behind it.
+    let (ground, grid) = maps(&[(1.8, -1.0, 2.0, 4.0)]);
+    let params = GroundMapParams::default();
+    let poi = Poi {
+        center: Point3::new(3.5, 1.5, 0.5),
+        radius: 0.5,
+    };
+    let ctx = PlanningContext {
+        map: &NoMap,
+        poi: &poi,
+        feet: FeetPose::new(1.0, 1.5, 0.0),
+        ground: &ground,
+        collision: &grid,
+        ground_params: &params,
+    };
+    let id = r.library.standard[0].id;
+    let a = r
+        .plan(&ctx, &candidate(FeetPose::new(3.0, 1.5, 0.0), id))
+        .unwrap();
+    assert!(
+        matches!(a.outcome, PlanOutcome::WalkInfeasible { .. }),
+        "{:?}",
+        a.outcome
+    );
+}
+
+#[test]
+fn unknown_primitives_and_bad_candidates_are_errors() {
+    let r = reach();
+    let (ground, grid) = maps(&[]);
+    let params = GroundMapParams::default();
+    let poi = Poi {
+        center: Point3::new(3.0, 1.5, 0.5),
+        radius: 0.5,
+    };
+    let ctx = PlanningContext {
+        map: &NoMap,
+        poi: &poi,
+        feet: FeetPose::new(1.0, 1.5, 0.0),
+        ground: &ground,
+        collision: &grid,
+        ground_params: &params,
+    };
+    assert!(r
+        .plan(&ctx, &candidate(FeetPose::new(2.0, 1.5, 0.0), PrimitiveId(77_777)))
+        .is_err());
+    let mut c = candidate(FeetPose::new(2.0, 1.5, 0.0), r.library.full[0].id);
+    c.feet.x = f64::NAN;
+    assert!(r.plan(&ctx, &c).is_err());
+    // Views of each set carry the library's ids and camera poses.
+    for set in [PrimitiveSet::Full, PrimitiveSet::Standard, PrimitiveSet::Exploration] {
+        let v = r.views(set);
+        assert_eq!(v.len(), r.library.set(set).len());
+        assert!(v.iter().all(|v| r.library.get(v.id).is_some()));
+    }
+}
