@@ -167,7 +167,8 @@ def chamfer(a, b):
     pb = o3d.geometry.PointCloud(b.vertices)
     d1 = np.asarray(pa.compute_point_cloud_distance(pb))
     d2 = np.asarray(pb.compute_point_cloud_distance(pa))
-    return float(d1.mean()), float(d2.mean()), float(np.median(d1)), float(np.median(d2))
+    return (float(d1.mean()), float(d2.mean()), float(np.median(d1)), float(np.median(d2)),
+            d1, d2)
 
 
 def main():
@@ -214,7 +215,8 @@ def main():
         cm = 0.5 * (c[0] + c[1])
         print(f"Chamfer rust {mode} <-> open3d: mean {c[0]*1e3:.2f} / {c[1]*1e3:.2f} mm "
               f"(median {c[2]*1e3:.2f} / {c[3]*1e3:.2f} mm), symmetric mean {cm/a.voxel_size:.2f} voxels: "
-              f"{'met' if cm <= a.voxel_size else 'MISSED'} (<= 1 voxel)")
+              f"{'met' if cm <= a.voxel_size else 'MISSED'} (<= 1 voxel); within 1 voxel: "
+              f"{(c[4] <= a.voxel_size).mean()*100:.1f}% / {(c[5] <= a.voxel_size).mean()*100:.1f}% of vertices")
     print(f"memory: rust band {rb['memory_bytes']/1e6:.1f} MB, full {rf['memory_bytes']/1e6:.1f} MB")
 
 

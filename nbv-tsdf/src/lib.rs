@@ -8,7 +8,7 @@
 //!
 //! What the crate provides:
 //!
-//! * integration ([`TsdfVolume::integrate`], module `integrate`): projective,
+//! * integration ([`nbv_core::VolumeMap::integrate`], module `integrate`): projective,
 //!   voxel-centric fusion as in KinFu and Open3D, with *full carving*: every
 //!   voxel between the camera and a measured surface becomes empty, not only
 //!   the truncation band, which is what makes unknown space visible to the

@@ -67,7 +67,7 @@ pub(crate) type Block = [Voxel; BLOCK_VOXELS];
 /// A TSDF volume with KinFu semantics over a box: a sparse set of dense
 /// 8 x 8 x 8 voxel blocks (see the crate docs). Implements
 /// [`nbv_core::VolumeMap`].
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct TsdfVolume {
     pub(crate) cfg: TsdfConfig,
     /// World coordinates of the grid's lower corner (= `cfg.bounds.min`).
@@ -321,6 +321,18 @@ impl TsdfVolume {
                 self.dims[2] as f64 * vs,
             ),
         }
+    }
+}
+
+/// A short description (configuration, dimensions, allocation), not the voxels.
+impl std::fmt::Debug for TsdfVolume {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TsdfVolume")
+            .field("cfg", &self.cfg)
+            .field("dims", &self.dims)
+            .field("allocated_blocks", &self.blocks.len())
+            .field("memory_bytes", &self.memory_bytes())
+            .finish()
     }
 }
 
