@@ -215,7 +215,10 @@ impl CollisionModel {
             link: None,
         };
         let cell = grid.cell;
-        if !(cell > 0.0) || grid.data.len() != grid.dims[0] * grid.dims[1] * grid.dims[2] {
+        if cell.is_nan()
+            || cell <= 0.0
+            || grid.data.len() != grid.dims[0] * grid.dims[1] * grid.dims[2]
+        {
             return out;
         }
         let half = Cuboid::new(Vector3::repeat(0.5 * cell));
@@ -226,7 +229,7 @@ impl CollisionModel {
             let (center, radius) = (bs.center, bs.radius);
             let mut range = [(0usize, 0usize); 3];
             let mut empty = false;
-            for a in 0..3 {
+            for (a, r) in range.iter_mut().enumerate() {
                 let lo = ((aabb.mins[a] - horizon - grid.origin[a]) / cell).floor();
                 let hi = ((aabb.maxs[a] + horizon - grid.origin[a]) / cell).floor();
                 if !lo.is_finite() || !hi.is_finite() || hi < 0.0 || lo >= grid.dims[a] as f64 {
@@ -235,7 +238,7 @@ impl CollisionModel {
                 }
                 let lo = lo.max(0.0) as usize;
                 let hi = (hi as usize).min(grid.dims[a] - 1);
-                range[a] = (lo, hi);
+                *r = (lo, hi);
             }
             if empty {
                 continue;
@@ -276,7 +279,7 @@ impl CollisionModel {
                             out.hit = true;
                             out.link = Some(s.link);
                         }
-                        let d = if contact { d.min(0.0).max(0.0) } else { d };
+                        let d = if contact { 0.0 } else { d };
                         if d < out.min_clearance {
                             out.min_clearance = d;
                             if !out.hit {

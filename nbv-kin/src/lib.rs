@@ -10,7 +10,7 @@
 //!   (Section III-A's movement primitives).
 //! - [`CollisionModel`]: posed parry shapes, the conservative test against
 //!   M'3D and self-collision (CheckMovPrimitiveCollisions, Section III-E).
-//! - [`footstep`]: PlanWalkTo.
+//! - the `footstep` module: PlanWalkTo.
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 pub mod collision;

@@ -1,5 +1,6 @@
 //! The collision model: shapes posed by FK, the grid test against analytic
 //! cases and (proptest) never "free" where parry's exact test finds contact.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use nbv_core::VoxelGrid;
@@ -31,7 +32,7 @@ fn sphere_against_one_cell_analytic_clearance() {
     let m = CollisionModel::from_model(&humanoid()).unwrap();
     // Sphere centre 0.03 m from the face x = 0.5, radius 0.01: clearance 0.02.
     let s = sphere(3, Point3::new(0.47, 0.525, 0.525), 0.01);
-    let c = m.check_grid(&[s.clone()], &g);
+    let c = m.check_grid(std::slice::from_ref(&s), &g);
     assert!(!c.hit);
     assert!((c.min_clearance - 0.02).abs() < 1e-9, "{}", c.min_clearance);
     assert_eq!(c.link, Some(3));

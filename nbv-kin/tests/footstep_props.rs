@@ -2,6 +2,7 @@
 //! step limits, every foot placement free (checked by independent dense
 //! sampling), the goal tolerance met, and the output deterministic (the same
 //! input gives the same plan, with a fresh or a reused workspace).
+#![allow(clippy::unwrap_used)]
 
 mod footstep_common;
 

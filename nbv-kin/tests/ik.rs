@@ -1,6 +1,7 @@
 //! Whole-body IK on the test humanoid: feet stay put, the CoM stays in the
 //! support polygon, the head reaches its orientation, limits and held joints
 //! hold, unreachable targets are reported.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector3};
 use nbv_kin::{

@@ -1,5 +1,6 @@
 //! Forward kinematics, Jacobians and centre of mass of the test humanoid,
 //! checked against finite differences and analytic values.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use nalgebra::{DMatrix, Isometry3, Point3, Vector3};
 use nbv_kin::{JointKind, KinError, KinWorkspace, RobotModel};

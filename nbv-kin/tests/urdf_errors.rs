@@ -1,4 +1,5 @@
 //! Bad URDFs give typed errors that name the joint or link.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use nbv_kin::{KinError, RobotModel};
 

@@ -1,7 +1,7 @@
 //! Shared helpers of the footstep tests: map builders and an independent
 //! plan checker (step limits, free feet, free cells between the feet, goal
 //! tolerance).
-#![allow(dead_code)]
+#![allow(dead_code, clippy::unwrap_used)]
 
 use nbv_core::nalgebra::Point2;
 use nbv_core::{geom::wrap_angle, FeetPose, Grid2D};
