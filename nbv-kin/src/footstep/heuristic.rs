@@ -100,6 +100,7 @@ pub(crate) fn dijkstra(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use nbv_core::nalgebra::Point2;

@@ -123,7 +123,7 @@ pub struct FootstepParams {
     /// Cost per radian of relative foot rotation, metre-equivalents per
     /// radian (default 0.05).
     pub turn_cost: f64,
-    /// Heuristic inflation of the first ARA* iteration (default 3.0; >= 1).
+    /// Heuristic inflation of the first ARA* iteration (default 2.0; >= 1).
     pub initial_weight: f64,
     /// Decrease of the inflation between ARA* iterations (default 0.5; > 0).
     pub weight_decrement: f64,
@@ -131,7 +131,7 @@ pub struct FootstepParams {
     /// primary budget: it makes the result a function of the input only.
     pub max_expansions: usize,
     /// Further expansions allowed for the anytime refinement once a plan
-    /// exists (default 4 000); the best plan found so far is returned.
+    /// exists (default 2 000); the best plan found so far is returned.
     pub refine_expansions: usize,
     /// Wall-time safety cap for one query, seconds (default 5.0). Only a
     /// guard against pathological inputs: when it fires the result depends
@@ -153,10 +153,10 @@ impl Default for FootstepParams {
             lattice_angle_bins: 32,
             step_cost: 0.05,
             turn_cost: 0.05,
-            initial_weight: 3.0,
+            initial_weight: 2.0,
             weight_decrement: 0.5,
             max_expansions: 200_000,
-            refine_expansions: 4_000,
+            refine_expansions: 2_000,
             time_cap: 5.0,
         }
     }
@@ -293,6 +293,7 @@ impl FootstepParams {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

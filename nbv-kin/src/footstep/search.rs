@@ -423,7 +423,7 @@ impl FootstepPlanner {
                     out_of_budget = true;
                     break 'outer;
                 }
-                if expanded % CLOCK_EVERY == 0 && t0.elapsed().as_secs_f64() > p.time_cap {
+                if expanded.is_multiple_of(CLOCK_EVERY) && t0.elapsed().as_secs_f64() > p.time_cap {
                     timed_out = true;
                     break 'outer;
                 }
