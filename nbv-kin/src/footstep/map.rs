@@ -403,7 +403,8 @@ mod tests {
         assert!(m.foot_free(&FeetPose::new(0.5, 0.5, 0.3)));
         assert!(!m.foot_free(&FeetPose::new(0.05, 0.5, 0.0)));
         assert!(m.foot_free(&FeetPose::new(0.081, 0.5, 0.0)));
-        assert!(!m.foot_free(&FeetPose::new(0.5, 0.95, 0.0)));
+        assert!(m.foot_free(&FeetPose::new(0.5, 0.95, 0.0)));
+        assert!(!m.foot_free(&FeetPose::new(0.5, 0.97, 0.0)));
         assert!(!m.foot_free(&FeetPose::new(-0.5, 0.5, 0.0)));
     }
 
