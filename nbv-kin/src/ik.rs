@@ -296,8 +296,8 @@ struct Errors {
     primary: f64,
     /// Weighted target error.
     target: f64,
-    /// Worst primary task name and residual.
-    worst: Option<(String, f64)>,
+    /// Worst primary task (`Some(link)`: a fixed link, `None`: the CoM) and its residual.
+    worst: Option<(Option<usize>, f64)>,
     /// Target residual (m, rad combined).
     target_residual: f64,
 }
@@ -478,7 +478,7 @@ impl WholeBodyIk {
             // ---- primary rows
             let mut m1 = 0usize;
             let mut primary = 0.0f64;
-            let mut worst: Option<(String, f64)> = None;
+            let mut worst: Option<(Option<usize>, f64)> = None;
             for &(link, target) in &problem.fixed_links {
                 let pose = base * ws.kin.link_pose(link);
                 let ep = target.translation.vector - pose.translation.vector;
@@ -486,10 +486,7 @@ impl WholeBodyIk {
                 let w = (ep.norm() / pos_tol).max(eo.norm() / ori_tol);
                 if w > primary {
                     primary = w;
-                    worst = Some((
-                        format!("fixed link {}", model.link_names()[link]),
-                        (ep.norm_squared() + eo.norm_squared()).sqrt(),
-                    ));
+                    worst = Some((Some(link), (ep.norm_squared() + eo.norm_squared()).sqrt()));
                 }
                 model.jacobian(&ws.kin, link, &mut ws.jl);
                 let r = pose.translation.vector - base.translation.vector;
@@ -531,7 +528,7 @@ impl WholeBodyIk {
                     let d = nrm.dot(&cxy) - off - cfg.com_margin;
                     if -d / pos_tol > primary {
                         primary = -d / pos_tol;
-                        worst = Some(("center of mass".to_string(), -d));
+                        worst = Some((None, -d));
                     }
                     if d < COM_SLACK {
                         if !com_rows_ready {
@@ -715,7 +712,11 @@ impl WholeBodyIk {
             });
         }
         if errs.primary > 1.0 {
-            let (task, residual) = errs.worst.unwrap_or(("primary".into(), f64::NAN));
+            let (which, residual) = errs.worst.unwrap_or((None, f64::NAN));
+            let task = match which {
+                Some(l) => format!("fixed link {}", model.link_names()[l]),
+                None => "center of mass".to_string(),
+            };
             return Err(KinError::Unreachable {
                 task,
                 residual,
