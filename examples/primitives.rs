@@ -71,7 +71,10 @@ fn run(out: Option<&str>, summary: bool) -> Result<(), nbv::nao::NaoError> {
         return Ok(());
     }
     println!("Movement primitives (Table II row; the paper: 321 whole-body, 47 standard)");
-    println!("{:<14} {:>8} {:>8} {:>8} {:>12} {:>12}", "set", "targets", "trajs", "prims", "max fwd (m)", "max lat (m)");
+    println!(
+        "{:<14} {:>8} {:>8} {:>8} {:>12} {:>12}",
+        "set", "targets", "trajs", "prims", "max fwd (m)", "max lat (m)"
+    );
     for (set, st) in [
         (PrimitiveSet::Full, &stats.full),
         (PrimitiveSet::Standard, &stats.standard),

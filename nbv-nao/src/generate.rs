@@ -179,8 +179,8 @@ impl PrimitiveParams {
             });
         }
         let g = &self.standard;
-        if !(g.yaw_max.is_finite() && g.yaw_max >= 0.0)
-            || !(g.pitch_min.is_finite() && g.pitch_max.is_finite() && g.pitch_min <= g.pitch_max)
+        let finite = g.yaw_max.is_finite() && g.pitch_min.is_finite() && g.pitch_max.is_finite();
+        if !(finite && g.yaw_max >= 0.0 && g.pitch_min <= g.pitch_max)
             || g.yaw_max / g.yaw_step > 1000.0
             || (g.pitch_max - g.pitch_min) / g.pitch_step > 1000.0
         {

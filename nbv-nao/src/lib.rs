@@ -20,6 +20,8 @@
 //! # Ok::<(), nbv_nao::NaoError>(())
 //! ```
 
+#![cfg_attr(test, allow(clippy::unwrap_used))]
+
 pub mod error;
 pub mod euler;
 pub mod generate;

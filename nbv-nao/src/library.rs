@@ -282,10 +282,17 @@ impl PrimitiveLibrary {
             for p in self.set(set) {
                 let id = p.id.0;
                 if PrimitiveSet::of(p.id) != set {
-                    return bad(format!("primitive {id} is in the {} set but its id belongs to the {} set", set.name(), PrimitiveSet::of(p.id).name()));
+                    return bad(format!(
+                        "primitive {id} is in the {} set but its id belongs to the {} set",
+                        set.name(),
+                        PrimitiveSet::of(p.id).name()
+                    ));
                 }
                 if prev.is_some_and(|q| q >= id) {
-                    return bad(format!("ids of the {} set are not strictly increasing at {id}", set.name()));
+                    return bad(format!(
+                        "ids of the {} set are not strictly increasing at {id}",
+                        set.name()
+                    ));
                 }
                 prev = Some(id);
                 if p.samples.is_empty() {
@@ -309,7 +316,9 @@ impl PrimitiveLibrary {
                         return bad(format!("primitive {id} sample {k} is not finite"));
                     }
                 }
-                if p.base_in_feet.iter().any(|b| !nbv_core::geom::isometry_is_finite(b))
+                if p.base_in_feet
+                    .iter()
+                    .any(|b| !nbv_core::geom::isometry_is_finite(b))
                     || !nbv_core::geom::isometry_is_finite(&p.camera_in_feet)
                     || p.euler.iter().any(|v| !v.is_finite())
                 {

@@ -295,7 +295,8 @@ pub fn convex_hull(mut pts: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
     };
     let mut lower: Vec<Point2<f64>> = Vec::with_capacity(pts.len());
     for p in &pts {
-        while lower.len() >= 2 && cross(&lower[lower.len() - 2], &lower[lower.len() - 1], p) <= 1e-12
+        while lower.len() >= 2
+            && cross(&lower[lower.len() - 2], &lower[lower.len() - 1], p) <= 1e-12
         {
             lower.pop();
         }
@@ -303,7 +304,8 @@ pub fn convex_hull(mut pts: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
     }
     let mut upper: Vec<Point2<f64>> = Vec::with_capacity(pts.len());
     for p in pts.iter().rev() {
-        while upper.len() >= 2 && cross(&upper[upper.len() - 2], &upper[upper.len() - 1], p) <= 1e-12
+        while upper.len() >= 2
+            && cross(&upper[upper.len() - 2], &upper[upper.len() - 1], p) <= 1e-12
         {
             upper.pop();
         }

@@ -1,6 +1,7 @@
 //! The NAO model: the URDF's documented heights and masses, the mimic
 //! coupling of HipYawPitch, the camera's optical convention and mount, the
 //! standing posture.
+#![allow(clippy::unwrap_used)]
 
 use nalgebra::{Point2, Point3, UnitQuaternion, Vector3};
 use nbv_kin::{Configuration, KinWorkspace};
@@ -25,7 +26,11 @@ fn fk_at_zero_posture_gives_the_documented_heights() {
     // nao.md: the sole is 333.01 mm below the torso, the HeadPitch axis 459.51 mm above the sole.
     assert!((sole.z + 0.33301).abs() < 1e-9, "sole z {}", sole.z);
     assert!((rsole.z + 0.33301).abs() < 1e-9);
-    assert!((head.z - sole.z - 0.45951).abs() < 1e-9, "head {}", head.z - sole.z);
+    assert!(
+        (head.z - sole.z - 0.45951).abs() < 1e-9,
+        "head {}",
+        head.z - sole.z
+    );
     assert!((sole.y - 0.05).abs() < 1e-12 && (rsole.y + 0.05).abs() < 1e-12);
     assert!(sole.x.abs() < 1e-12);
     // Camera: 110 mm above the HeadPitch axis by default.
@@ -50,8 +55,12 @@ fn right_hip_yaw_pitch_follows_the_left_about_its_mirrored_axis() {
     for a in [-0.9, -0.3, 0.4, 0.7] {
         q[j] = a;
         m.robot.forward_kinematics(&q, &mut ws).unwrap();
-        let r = ws.link_pose(m.robot.link_index("RPelvis").unwrap()).rotation;
-        let l = ws.link_pose(m.robot.link_index("LPelvis").unwrap()).rotation;
+        let r = ws
+            .link_pose(m.robot.link_index("RPelvis").unwrap())
+            .rotation;
+        let l = ws
+            .link_pose(m.robot.link_index("LPelvis").unwrap())
+            .rotation;
         let h = std::f64::consts::FRAC_1_SQRT_2;
         let rr = UnitQuaternion::from_axis_angle(
             &nalgebra::Unit::new_normalize(Vector3::new(0.0, h, h)),

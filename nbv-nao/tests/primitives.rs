@@ -1,12 +1,13 @@
 //! The primitive library: every sample keeps the soles fixed, the CoM
-//! inside the shrunk support polygon, the joints (mimic included) and head
-//! pitch within their limits and speeds; full trajectories reach their head
+//! inside the shrunk support polygon, no chosen link pair in contact, the
+//! joints (mimic included) and head pitch within their limits and speeds; full trajectories reach their head
 //! target; sub-trajectories are prefixes cut every S samples; generation is
 //! deterministic and thread-count independent; the JSON file round-trips
 //! exactly and bad files are clear errors.
 //!
 //! In release builds the default (paper) parameters are used; debug builds
 //! use coarser Euler steps so that the suite stays fast.
+#![allow(clippy::unwrap_used)]
 
 use nalgebra::{Point2, UnitQuaternion};
 use nbv_kin::KinWorkspace;
@@ -72,30 +73,55 @@ fn every_sample_keeps_soles_com_limits_and_speeds() {
     let poly = m.support_polygon();
     let mut ws = KinWorkspace::default();
     let dt = f.lib.t_sampling;
+    let mut shapes = Vec::new();
     let mut checked = 0usize;
     for set in all_sets() {
         assert!(!f.lib.set(set).is_empty(), "{} set is empty", set.name());
         for p in f.lib.set(set) {
             assert_eq!(p.samples[0], m.standing().q, "starts at standing");
             for (k, (q, base)) in p.samples.iter().zip(&p.base_in_feet).enumerate() {
-                // Joint limits, mimic joints against their own limits too.
+                // Joint limits, the mimic RHipYawPitch against its own limits too.
+                m.robot.check_joints(q).unwrap();
                 m.robot.forward_kinematics(q, &mut ws).unwrap();
                 let (lo, hi) = head_pitch_limits(q[m.joints.head_yaw]);
                 let hp = q[m.joints.head_pitch];
-                assert!(hp >= lo - 1e-9 && hp <= hi + 1e-9, "head pitch {hp} at {}", p.id.0);
+                assert!(
+                    hp >= lo - 1e-9 && hp <= hi + 1e-9,
+                    "head pitch {hp} at {}",
+                    p.id.0
+                );
                 let l = base * ws.link_pose(m.links.l_sole);
                 let r = base * ws.link_pose(m.links.r_sole);
                 for (a, b) in [(l, l0), (r, r0)] {
                     let dp = (a.translation.vector - b.translation.vector).norm();
                     let da = a.rotation.angle_to(&b.rotation);
-                    assert!(dp < 1e-3, "primitive {} sample {k}: sole moved {dp} m", p.id.0);
-                    assert!(da < 0.01, "primitive {} sample {k}: sole turned {da} rad", p.id.0);
+                    assert!(
+                        dp < 1e-3,
+                        "primitive {} sample {k}: sole moved {dp} m",
+                        p.id.0
+                    );
+                    assert!(
+                        da < 0.01,
+                        "primitive {} sample {k}: sole turned {da} rad",
+                        p.id.0
+                    );
                 }
                 let com = base * m.robot.center_of_mass(&ws);
                 let d = signed_edge_distance(&poly, &Point2::new(com.x, com.y));
                 assert!(
                     d >= f.params.com_margin - 1e-6,
                     "primitive {} sample {k}: CoM {d} m from the polygon edge",
+                    p.id.0
+                );
+                // No chosen link pair touches.
+                let c = nbv_kin::Configuration {
+                    base: *base,
+                    q: q.clone(),
+                };
+                m.posed_shapes(&c, &mut ws, &mut shapes).unwrap();
+                assert!(
+                    m.collision.self_collision(&shapes).is_none(),
+                    "primitive {} sample {k} self-collides",
                     p.id.0
                 );
                 // Arms held.
@@ -130,14 +156,22 @@ fn full_trajectories_reach_their_head_target() {
     let f = fixture();
     let m = &f.model;
     let mut ws = KinWorkspace::default();
-    for set in [PrimitiveSet::Full, PrimitiveSet::Exploration, PrimitiveSet::Standard] {
+    for set in [
+        PrimitiveSet::Full,
+        PrimitiveSet::Exploration,
+        PrimitiveSet::Standard,
+    ] {
         let mut n = 0;
         for p in f.lib.set(set).iter().filter(|p| p.cut == 0) {
             let last = p.samples.last().unwrap();
             m.robot.forward_kinematics(last, &mut ws).unwrap();
             let head = (p.base_in_feet.last().unwrap() * ws.link_pose(m.links.head)).rotation;
             let err = head.angle_to(&euler_rotation(p.euler));
-            assert!(err < 2e-3, "primitive {} misses its target by {err} rad", p.id.0);
+            assert!(
+                err < 2e-3,
+                "primitive {} misses its target by {err} rad",
+                p.id.0
+            );
             n += 1;
         }
         assert!(n > 0);
@@ -157,7 +191,10 @@ fn targets_come_from_eq_2_and_cuts_are_prefixes() {
         by_source.entry(p.source).or_default().push(p);
     }
     for prims in by_source.values() {
-        let whole = prims.iter().find(|p| p.cut == 0).expect("the uncut trajectory");
+        let whole = prims
+            .iter()
+            .find(|p| p.cut == 0)
+            .expect("the uncut trajectory");
         let k_l = whole.len();
         let mut cuts: Vec<u32> = prims.iter().map(|p| p.cut).collect();
         cuts.sort();
@@ -194,9 +231,9 @@ fn standard_set_moves_only_the_head() {
     for p in &f.lib.standard {
         for (q, b) in p.samples.iter().zip(&p.base_in_feet) {
             assert_eq!(b, &st.base);
-            for j in 0..q.len() {
+            for (j, (a, b)) in q.iter().zip(&st.q).enumerate() {
                 if j != m.joints.head_yaw && j != m.joints.head_pitch {
-                    assert_eq!(q[j], st.q[j]);
+                    assert_eq!(a, b);
                 }
             }
         }
@@ -208,13 +245,20 @@ fn standard_set_moves_only_the_head() {
 }
 
 #[test]
-#[cfg_attr(debug_assertions, ignore = "the paper's sampling runs in release builds")]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "the paper's sampling runs in release builds"
+)]
 fn full_set_peers_sideways_and_has_the_papers_size() {
     let f = fixture();
     let (_, lateral) = f.lib.max_shifts(PrimitiveSet::Full);
     assert!(lateral >= 0.08, "largest lateral camera shift {lateral} m");
     // Table II has 321 whole-body and 47 pan-and-tilt primitives.
-    assert!(f.lib.full.len() >= 200 && f.lib.full.len() <= 450, "{}", f.lib.full.len());
+    assert!(
+        f.lib.full.len() >= 200 && f.lib.full.len() <= 450,
+        "{}",
+        f.lib.full.len()
+    );
     assert!(f.lib.standard.len() >= 40 && f.lib.standard.len() <= 55);
     assert!(f.lib.exploration.len() < f.lib.full.len());
     let (_, expl_lat) = f.lib.max_shifts(PrimitiveSet::Exploration);
@@ -265,7 +309,10 @@ fn bad_files_are_clear_errors() {
     );
     assert_ne!(v, json);
     let e = PrimitiveLibrary::from_json(&v).unwrap_err();
-    assert!(matches!(e, NaoError::VersionMismatch { found: 999, .. }), "{e}");
+    assert!(
+        matches!(e, NaoError::VersionMismatch { found: 999, .. }),
+        "{e}"
+    );
     assert!(e.to_string().contains("999"));
     // A sample with a missing joint.
     let mut lib = f.lib.clone();
@@ -300,13 +347,17 @@ fn bad_files_are_clear_errors() {
 #[test]
 fn bad_parameters_are_errors() {
     let m = &fixture().model;
-    let mut p = PrimitiveParams::default();
-    p.t_sampling = 0.0;
+    let p = PrimitiveParams {
+        t_sampling: 0.0,
+        ..PrimitiveParams::default()
+    };
     assert!(PrimitiveLibrary::generate(m, &p).is_err());
     let mut p = PrimitiveParams::default();
     p.full.gamma_max = f64::NAN;
     assert!(PrimitiveLibrary::generate(m, &p).is_err());
-    let mut p = PrimitiveParams::default();
-    p.max_duration = 0.5;
+    let p = PrimitiveParams {
+        max_duration: 0.5,
+        ..PrimitiveParams::default()
+    };
     assert!(PrimitiveLibrary::generate(m, &p).is_err());
 }

@@ -2,12 +2,13 @@
 //! through an occupied cell of M'3D is a `PrimitiveCollision`, a free one
 //! goes on to the footstep planner, a walled-in goal is `WalkInfeasible`,
 //! and an unknown primitive id is an error.
+#![allow(clippy::unwrap_used)]
 
 use nalgebra::{Point2, Point3};
 use nbv_core::{
-    Aabb, Candidate, FeetPose, Grid2D, GroundMaps, GroundMapParams, IntegrationStats, MapError,
-    PlanOutcome, PlanningContext, Poi, PrimitiveId, Ray, RayHit, RayStop, StopRule, VoxelGrid,
-    VoxelState, VolumeMap,
+    Aabb, Candidate, FeetPose, Grid2D, GroundMapParams, GroundMaps, IntegrationStats, MapError,
+    PlanOutcome, PlanningContext, Poi, PrimitiveId, Ray, RayHit, RayStop, StopRule, VolumeMap,
+    VoxelGrid, VoxelState,
 };
 use nbv_nao::euler::EulerSampling;
 use nbv_nao::{NaoModel, NaoReachability, PrimitiveLibrary, PrimitiveParams, PrimitiveSet};
@@ -173,7 +174,11 @@ fn a_box_in_front_of_the_leaning_camera_is_a_primitive_collision() {
     // behind the same cell does not touch it.
     let still = r.library.standard.iter().find(|p| p.len() == 1).unwrap().id;
     let contact = r
-        .check_primitive(still, FeetPose::new(cam.translation.x - 0.5, 1.5, 0.0), &grid)
+        .check_primitive(
+            still,
+            FeetPose::new(cam.translation.x - 0.5, 1.5, 0.0),
+            &grid,
+        )
         .unwrap();
     assert!(!contact.hit);
 }
@@ -225,13 +230,20 @@ fn unknown_primitives_and_bad_candidates_are_errors() {
         ground_params: &params,
     };
     assert!(r
-        .plan(&ctx, &candidate(FeetPose::new(2.0, 1.5, 0.0), PrimitiveId(77_777)))
+        .plan(
+            &ctx,
+            &candidate(FeetPose::new(2.0, 1.5, 0.0), PrimitiveId(77_777))
+        )
         .is_err());
     let mut c = candidate(FeetPose::new(2.0, 1.5, 0.0), r.library.full[0].id);
     c.feet.x = f64::NAN;
     assert!(r.plan(&ctx, &c).is_err());
     // Views of each set carry the library's ids and camera poses.
-    for set in [PrimitiveSet::Full, PrimitiveSet::Standard, PrimitiveSet::Exploration] {
+    for set in [
+        PrimitiveSet::Full,
+        PrimitiveSet::Standard,
+        PrimitiveSet::Exploration,
+    ] {
         let v = r.views(set);
         assert_eq!(v.len(), r.library.set(set).len());
         assert!(v.iter().all(|v| r.library.get(v.id).is_some()));
