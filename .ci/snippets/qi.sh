@@ -14,4 +14,4 @@ if ! "$VENV/bin/python" -c "import qi, sys; sys.exit(qi.__version__ != '$QI_VERS
 fi
 "$VENV/bin/python" -c "import qi; print('libqi python', qi.__version__)"
 export NBV_REQUIRE_QI=1
-cargo test -p nbv-nao --release --test qi_values --test qi_calls --test qi_decode_fuzz
+cargo test -p nbv-nao --release --test qi_values --test qi_calls --test qi_decode_fuzz --test qi_executor

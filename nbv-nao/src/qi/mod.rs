@@ -14,7 +14,9 @@
 //! - [`client`]: [`Session`] (connection, authentication handshake,
 //!   ServiceDirectory, reconnection) and [`ServiceProxy`] (calls by name with
 //!   the signature checked before sending, per-call timeouts, typed errors);
-//! - [`json`]: JSON <-> value conversion by signature (for `qicli`).
+//! - [`json`]: JSON <-> value conversion by signature (for `qicli`);
+//! - [`executor`]: [`NaoqiExecutor`], the real NAO as a `MotionExecutor`, its
+//!   odometry [`NaoqiOdometry`] and the [`DepthSource`] trait.
 //!
 //! ```no_run
 //! use nbv_nao::qi::{ClientConfig, Session, Value};
@@ -33,6 +35,7 @@
 
 pub mod client;
 pub mod error;
+pub mod executor;
 pub mod json;
 pub mod message;
 pub mod meta;
@@ -42,6 +45,9 @@ pub mod value;
 
 pub use client::{ClientConfig, Connection, ServiceInfo, ServiceProxy, Session};
 pub use error::QiError;
+pub use executor::{
+    DepthSource, NaoqiConfig, NaoqiExecutor, NaoqiOdometry, TumDepthPlayback, WalkMode,
+};
 pub use json::{json_to_value, value_to_json};
 pub use message::{Header, Message, MessageType};
 pub use meta::{MetaMethod, MetaObject};

@@ -155,6 +155,10 @@ class ALMotion:
             mid_t = math.atan2(math.sin(lt) + math.sin(rt), math.cos(lt) + math.cos(rt))
             self.pose = [(self.lfoot[0] + self.rfoot[0]) / 2, (self.lfoot[1] + self.rfoot[1]) / 2, mid_t]
 
+    @qi.bind(qi.Void, [])
+    def waitUntilMoveIsFinished(self):
+        record("ALMotion", "waitUntilMoveIsFinished")
+
     @qi.bind(qi.List(qi.Float), [qi.Dynamic, qi.Bool])
     def getAngles(self, names, use_sensors):
         record("ALMotion", "getAngles", names, use_sensors)

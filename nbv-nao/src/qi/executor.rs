@@ -1,0 +1,781 @@
+//! The real NAO as an [`nbv_core::MotionExecutor`], driven over qi
+//! (issue 9, part 2): the same reachability half as the simulated robot
+//! ([`NaoReachability`]), with the motions sent to NAOqi:
+//!
+//! - stand: `ALRobotPosture.goToPosture("StandInit", speed)`;
+//! - WalkTo: `ALMotion.setFootSteps(legs, steps, times, true)` with every
+//!   step of the footstep plan expressed relative to the other (support)
+//!   foot, as NAOqi expects, then `waitUntilMoveIsFinished()`; or one
+//!   `moveTo(x, y, theta)` to the plan's feet goal in the robot frame
+//!   ([`WalkMode::MoveTo`]);
+//! - ExecuteMovPrimitive: `ALMotion.angleInterpolation(names, angles,
+//!   times, true)` with the primitive's joint samples (every `T_sampling`,
+//!   Table I: 50 ms) per joint; after the observation the samples are played
+//!   in reverse back to standing;
+//! - Observation / InitialScan: head sweeps with `angleInterpolation` on
+//!   HeadYaw / HeadPitch, one depth frame from a [`DepthSource`] per stop,
+//!   stamped with the camera pose of the commanded posture at the odometry
+//!   feet pose;
+//! - localisation: `getRobotPosition(true)` (odometry) mapped into the world
+//!   by the pose the robot started at ([`NaoqiOdometry`], a
+//!   [`nbv_core::Localizer`]).
+//!
+//! ## Plugging in a live camera
+//!
+//! Implement [`DepthSource`] for the driver of the head camera (an OpenNI2
+//! or librealsense binding, or a ROS bridge): `capture` must block until a
+//! frame taken *after* the call began is available, and return it in metres
+//! with 0 for "no return". The executor only calls it while the robot stands
+//! still at a stop of a head sweep. [`TumDepthPlayback`] replays a recorded
+//! TUM RGB-D directory instead.
+
+use crate::library::{MovementPrimitive, PrimitiveLibrary};
+use crate::model::NaoModel;
+use crate::qi::{QiError, ServiceProxy, Session, Value};
+use crate::reach::{NaoPlan, NaoReachability};
+use nalgebra::{Isometry3, Point2, Vector3};
+use nbv_core::geom::wrap_angle;
+use nbv_core::{
+    CameraIntrinsics, Candidate, DepthFrame, DepthImage, ExecError, ExecutionReport, FeetPose,
+    FreeRegion, LocalizationError, Localizer, MotionExecutor, PlanAttempt, PlanningContext, Stamp,
+    VolumeMap,
+};
+use nbv_kin::footstep::Leg;
+use nbv_kin::{Configuration, KinWorkspace};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// A depth camera: one frame per call.
+pub trait DepthSource {
+    /// The next depth image (metres, 0 = no return) and its intrinsics.
+    fn capture(&mut self) -> Result<(DepthImage, CameraIntrinsics), ExecError>;
+}
+
+/// Replays the depth images of a TUM RGB-D directory (`depth.txt` listing
+/// `timestamp path` lines, 16-bit PNGs with `depth_scale` units per metre,
+/// 5000 in the TUM format), in order, wrapping around at the end.
+#[derive(Debug, Clone)]
+pub struct TumDepthPlayback {
+    frames: Vec<PathBuf>,
+    next: usize,
+    /// Intrinsics of the recorded camera.
+    pub intrinsics: CameraIntrinsics,
+    /// Depth units per metre (TUM: 5000).
+    pub depth_scale: f64,
+}
+
+impl TumDepthPlayback {
+    /// Reads `dir/depth.txt`. Errors when it is missing, malformed or empty.
+    pub fn open(dir: impl AsRef<Path>, intrinsics: CameraIntrinsics) -> Result<Self, ExecError> {
+        let dir = dir.as_ref();
+        let list = dir.join("depth.txt");
+        let text = std::fs::read_to_string(&list).map_err(|e| {
+            ExecError::InvalidRequest(format!("cannot read {}: {e}", list.display()))
+        })?;
+        let mut frames = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let mut parts = line.split_whitespace();
+            let (Some(ts), Some(path)) = (parts.next(), parts.next()) else {
+                return Err(ExecError::InvalidRequest(format!(
+                    "{} line {}: expected `timestamp path`",
+                    list.display(),
+                    i + 1
+                )));
+            };
+            if ts.parse::<f64>().is_err() {
+                return Err(ExecError::InvalidRequest(format!(
+                    "{} line {}: timestamp {ts:?} is not a number",
+                    list.display(),
+                    i + 1
+                )));
+            }
+            frames.push(dir.join(path));
+        }
+        if frames.is_empty() {
+            return Err(ExecError::InvalidRequest(format!(
+                "{} lists no frame",
+                list.display()
+            )));
+        }
+        Ok(Self {
+            frames,
+            next: 0,
+            intrinsics,
+            depth_scale: 5000.0,
+        })
+    }
+
+    /// Number of frames listed.
+    pub fn len(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// Whether no frame is listed (never true after `open`).
+    pub fn is_empty(&self) -> bool {
+        self.frames.is_empty()
+    }
+
+    fn read(&self, path: &Path) -> Result<DepthImage, ExecError> {
+        let bad =
+            |e: String| ExecError::InvalidRequest(format!("depth image {}: {e}", path.display()));
+        let file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
+        let decoder = png::Decoder::new(std::io::BufReader::new(file));
+        let mut reader = decoder.read_info().map_err(|e| bad(e.to_string()))?;
+        let info = reader.info();
+        if info.color_type != png::ColorType::Grayscale || info.bit_depth != png::BitDepth::Sixteen
+        {
+            return Err(bad("expected a 16-bit grayscale PNG".into()));
+        }
+        let (w, h) = (info.width as usize, info.height as usize);
+        if (w, h) != (self.intrinsics.width, self.intrinsics.height) {
+            return Err(bad(format!(
+                "{w}x{h} does not match the intrinsics' {}x{}",
+                self.intrinsics.width, self.intrinsics.height
+            )));
+        }
+        let mut buf = vec![
+            0u8;
+            reader
+                .output_buffer_size()
+                .ok_or_else(|| bad("image too large".into()))?
+        ];
+        let frame = reader
+            .next_frame(&mut buf)
+            .map_err(|e| bad(e.to_string()))?;
+        let bytes = &buf[..frame.buffer_size()];
+        let data = bytes
+            .chunks_exact(2)
+            .map(|c| (f64::from(u16::from_be_bytes([c[0], c[1]])) / self.depth_scale) as f32)
+            .collect();
+        DepthImage::from_vec(w, h, data).map_err(|e| bad(e.to_string()))
+    }
+}
+
+impl DepthSource for TumDepthPlayback {
+    fn capture(&mut self) -> Result<(DepthImage, CameraIntrinsics), ExecError> {
+        let path = self.frames[self.next % self.frames.len()].clone();
+        self.next = (self.next + 1) % self.frames.len();
+        Ok((self.read(&path)?, self.intrinsics))
+    }
+}
+
+/// How footstep plans are walked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum WalkMode {
+    /// `setFootSteps` with every planned step (default).
+    #[default]
+    FootSteps,
+    /// One `moveTo` to the plan's feet goal (NAOqi plans the steps).
+    MoveTo,
+}
+
+/// Configuration of [`NaoqiExecutor`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NaoqiConfig {
+    /// Speed fraction of `goToPosture`, 0..1 (default 0.5).
+    pub posture_speed: f64,
+    /// Duration of one footstep sent to `setFootSteps`, seconds (default 1.0).
+    pub step_duration: f64,
+    /// Extra time allowed beyond a motion's own duration before the call
+    /// times out, seconds (default 30).
+    pub motion_timeout_margin: f64,
+    /// How plans are walked (default [`WalkMode::FootSteps`]).
+    pub walk: WalkMode,
+    /// HeadYaw values of the initial scan, rad (default -2.0 to 2.0 in 0.25 steps).
+    pub scan_yaws: Vec<f64>,
+    /// HeadPitch values of the initial scan, rad (default -0.6, -0.15, 0.25, 0.5).
+    pub scan_pitches: Vec<f64>,
+    /// HeadPitch offsets of the observation sweep, rad (default -0.3 to 0.3 in 0.15 steps).
+    pub observe_pitch_offsets: Vec<f64>,
+    /// Head speed of the sweeps, rad/s (default 0.3).
+    pub head_speed: f64,
+    /// Radius of the cylinder around the feet that counts as free in the
+    /// planning maps, metres (default 0.35, as the simulated NAO).
+    pub body_radius: f64,
+}
+
+impl Default for NaoqiConfig {
+    fn default() -> Self {
+        Self {
+            posture_speed: 0.5,
+            step_duration: 1.0,
+            motion_timeout_margin: 30.0,
+            walk: WalkMode::FootSteps,
+            scan_yaws: (0..17).map(|k| -2.0 + 0.25 * k as f64).collect(),
+            scan_pitches: vec![-0.6, -0.15, 0.25, 0.5],
+            observe_pitch_offsets: vec![-0.3, -0.15, 0.0, 0.15, 0.3],
+            head_speed: 0.3,
+            body_radius: 0.35,
+        }
+    }
+}
+
+fn exec_err(e: QiError) -> ExecError {
+    match e {
+        QiError::Timeout { target, timeout_ms } => ExecError::Timeout {
+            what: target,
+            seconds: timeout_ms as f64 / 1000.0,
+        },
+        QiError::SignatureMismatch { .. }
+        | QiError::NoSuchMethod { .. }
+        | QiError::NoSuchService { .. } => ExecError::InvalidRequest(e.to_string()),
+        e => ExecError::Communication(e.to_string()),
+    }
+}
+
+fn floats(v: &Value, what: &str) -> Result<Vec<f64>, ExecError> {
+    v.as_slice()
+        .ok_or_else(|| ExecError::Communication(format!("{what} did not return a list")))?
+        .iter()
+        .map(|x| {
+            x.as_f64()
+                .ok_or_else(|| ExecError::Communication(format!("{what} returned a non-number")))
+        })
+        .collect()
+}
+
+fn f32s(xs: impl IntoIterator<Item = f64>) -> Value {
+    Value::List(xs.into_iter().map(|x| Value::Float(x as f32)).collect())
+}
+
+fn compose(a: &FeetPose, b: &FeetPose) -> FeetPose {
+    let (s, c) = a.theta.sin_cos();
+    FeetPose::new(
+        a.x + c * b.x - s * b.y,
+        a.y + s * b.x + c * b.y,
+        wrap_angle(a.theta + b.theta),
+    )
+}
+
+fn relative(from: &FeetPose, to: &FeetPose) -> FeetPose {
+    let (s, c) = from.theta.sin_cos();
+    let (dx, dy) = (to.x - from.x, to.y - from.y);
+    FeetPose::new(
+        c * dx + s * dy,
+        -s * dx + c * dy,
+        wrap_angle(to.theta - from.theta),
+    )
+}
+
+fn planar(iso: &Isometry3<f64>) -> FeetPose {
+    let x = iso.rotation * Vector3::x();
+    FeetPose::new(iso.translation.x, iso.translation.y, x.y.atan2(x.x))
+}
+
+/// Odometry of a NAO as a [`Localizer`]: `getRobotPosition(true)` mapped into
+/// the world by the pose the robot had when the odometry was anchored, and
+/// the camera pose from `getAngles` through the model's kinematics.
+pub struct NaoqiOdometry {
+    motion: Arc<ServiceProxy>,
+    model: Arc<NaoModel>,
+    joint_names: Vec<String>,
+    /// World pose of the odometry frame's origin.
+    origin: FeetPose,
+    ws: Mutex<KinWorkspace>,
+}
+
+impl std::fmt::Debug for NaoqiOdometry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NaoqiOdometry")
+            .field("origin", &self.origin)
+            .finish()
+    }
+}
+
+impl NaoqiOdometry {
+    /// Anchors the odometry so that the robot is at `now_in_world` now.
+    pub fn anchor(
+        motion: Arc<ServiceProxy>,
+        model: Arc<NaoModel>,
+        now_in_world: FeetPose,
+    ) -> Result<Self, ExecError> {
+        let odom = Self::raw(&motion)?;
+        let origin = compose(
+            &now_in_world,
+            &relative(&odom, &FeetPose::new(0.0, 0.0, 0.0)),
+        );
+        Ok(Self {
+            joint_names: model.robot.joint_names().to_vec(),
+            motion,
+            model,
+            origin,
+            ws: Mutex::new(KinWorkspace::default()),
+        })
+    }
+
+    fn raw(motion: &ServiceProxy) -> Result<FeetPose, ExecError> {
+        let v = motion
+            .call("getRobotPosition", &[Value::Bool(true)])
+            .map_err(exec_err)?;
+        let p = floats(&v, "ALMotion.getRobotPosition")?;
+        match p.as_slice() {
+            [x, y, t, ..] if p.iter().all(|v| v.is_finite()) => Ok(FeetPose::new(*x, *y, *t)),
+            _ => Err(ExecError::Communication(format!(
+                "ALMotion.getRobotPosition returned {p:?}, expected [x, y, theta]"
+            ))),
+        }
+    }
+
+    /// The feet pose in the world now.
+    pub fn feet(&self) -> Result<FeetPose, ExecError> {
+        Ok(compose(&self.origin, &Self::raw(&self.motion)?))
+    }
+
+    /// The measured joint angles, in the model's joint order.
+    pub fn joint_angles(&self) -> Result<Vec<f64>, ExecError> {
+        let names = Value::List(
+            self.joint_names
+                .iter()
+                .map(|n| Value::str(n.clone()))
+                .collect(),
+        );
+        let v = self
+            .motion
+            .call("getAngles", &[names, Value::Bool(true)])
+            .map_err(exec_err)?;
+        let q = floats(&v, "ALMotion.getAngles")?;
+        if q.len() != self.joint_names.len() {
+            return Err(ExecError::Communication(format!(
+                "ALMotion.getAngles returned {} angles for {} joints",
+                q.len(),
+                self.joint_names.len()
+            )));
+        }
+        Ok(q)
+    }
+}
+
+impl Localizer for NaoqiOdometry {
+    fn sensor_pose(&self, stamp: Stamp) -> Result<Isometry3<f64>, LocalizationError> {
+        let unavailable = |e: ExecError| LocalizationError::Unavailable {
+            stamp,
+            reason: e.to_string(),
+        };
+        let feet = self.feet().map_err(unavailable)?;
+        let q = self.joint_angles().map_err(unavailable)?;
+        let standing = self.model.standing();
+        let config = Configuration {
+            base: feet.to_isometry() * standing.base,
+            q,
+        };
+        let mut ws = self.ws.lock().unwrap_or_else(|p| p.into_inner());
+        self.model
+            .camera_pose(&config, &mut ws)
+            .map_err(|e| LocalizationError::Unavailable {
+                stamp,
+                reason: e.to_string(),
+            })
+    }
+
+    fn feet_pose(&self) -> Result<FeetPose, LocalizationError> {
+        self.feet()
+            .map_err(|e| LocalizationError::Lost(e.to_string()))
+    }
+}
+
+/// The NAO over NAOqi.
+pub struct NaoqiExecutor<D: DepthSource> {
+    motion: Arc<ServiceProxy>,
+    posture: ServiceProxy,
+    model: Arc<NaoModel>,
+    library: Arc<PrimitiveLibrary>,
+    reach: NaoReachability,
+    depth: D,
+    config: NaoqiConfig,
+    odometry: NaoqiOdometry,
+    ws: KinWorkspace,
+    clock: f64,
+    /// The primitive last played and the feet it was played at (observed
+    /// from, then played back).
+    posture_now: Option<(MovementPrimitive, FeetPose)>,
+}
+
+impl<D: DepthSource> std::fmt::Debug for NaoqiExecutor<D> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NaoqiExecutor")
+            .field("clock", &self.clock)
+            .finish()
+    }
+}
+
+impl<D: DepthSource> NaoqiExecutor<D> {
+    /// Connects the executor: `wakeUp`, stand (`goToPosture("StandInit")`)
+    /// and anchor the odometry so that the robot stands at `start` (world).
+    pub fn new(
+        session: &Session,
+        model: Arc<NaoModel>,
+        library: Arc<PrimitiveLibrary>,
+        depth: D,
+        config: NaoqiConfig,
+        start: FeetPose,
+    ) -> Result<Self, ExecError> {
+        let reach =
+            NaoReachability::new(model.clone(), library.clone()).map_err(ExecError::from)?;
+        let motion = Arc::new(session.service("ALMotion").map_err(exec_err)?);
+        let posture = session.service("ALRobotPosture").map_err(exec_err)?;
+        motion.call("wakeUp", &[]).map_err(exec_err)?;
+        let mut me = Self {
+            odometry: NaoqiOdometry::anchor(motion.clone(), model.clone(), start)?,
+            motion,
+            posture,
+            model,
+            library,
+            reach,
+            depth,
+            config,
+            ws: KinWorkspace::default(),
+            clock: 0.0,
+            posture_now: None,
+        };
+        me.stand()?;
+        Ok(me)
+    }
+
+    /// The odometry localizer (shares the ALMotion proxy).
+    pub fn odometry(&self) -> &NaoqiOdometry {
+        &self.odometry
+    }
+
+    /// Robot time accounted so far, seconds.
+    pub fn clock(&self) -> f64 {
+        self.clock
+    }
+
+    fn timeout(&self, motion_s: f64) -> Duration {
+        Duration::from_secs_f64(
+            (motion_s.max(0.0) + self.config.motion_timeout_margin).clamp(1.0, 3600.0),
+        )
+    }
+
+    /// `goToPosture("StandInit", posture_speed)`.
+    pub fn stand(&mut self) -> Result<(), ExecError> {
+        let ok = self
+            .posture
+            .call_with_timeout(
+                "goToPosture",
+                &[
+                    Value::str("StandInit"),
+                    Value::Float(self.config.posture_speed as f32),
+                ],
+                self.timeout(10.0),
+            )
+            .map_err(exec_err)?;
+        if ok.as_bool() != Some(true) {
+            return Err(ExecError::Fall(
+                "ALRobotPosture.goToPosture(StandInit) failed".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// `angleInterpolation(names, angles, times, true)`; `angles[j]` and
+    /// `times[j]` are joint `j`'s keyframes (times from the call, > 0, increasing).
+    fn interpolate(
+        &mut self,
+        names: &[&str],
+        angles: Vec<Vec<f64>>,
+        times: Vec<Vec<f64>>,
+    ) -> Result<f64, ExecError> {
+        let duration = times
+            .iter()
+            .filter_map(|t| t.last())
+            .fold(0.0f64, |a, b| a.max(*b));
+        let args = [
+            Value::List(names.iter().map(|n| Value::str(*n)).collect()),
+            Value::List(angles.into_iter().map(f32s).collect()),
+            Value::List(times.into_iter().map(f32s).collect()),
+            Value::Bool(true),
+        ];
+        self.motion
+            .call_with_timeout("angleInterpolation", &args, self.timeout(duration))
+            .map_err(exec_err)?;
+        self.clock += duration;
+        Ok(duration)
+    }
+
+    /// Moves the head to (yaw, pitch) at `head_speed`.
+    fn head_to(&mut self, from: (f64, f64), yaw: f64, pitch: f64) -> Result<(), ExecError> {
+        let t =
+            ((yaw - from.0).abs().max((pitch - from.1).abs()) / self.config.head_speed).max(0.05);
+        self.interpolate(
+            &["HeadYaw", "HeadPitch"],
+            vec![vec![yaw], vec![pitch]],
+            vec![vec![t], vec![t]],
+        )?;
+        Ok(())
+    }
+
+    fn capture(
+        &mut self,
+        config: &Configuration,
+        sink: &mut dyn FnMut(DepthFrame),
+    ) -> Result<(), ExecError> {
+        let pose = self
+            .model
+            .camera_pose(config, &mut self.ws)
+            .map_err(ExecError::from)?;
+        let (image, intrinsics) = self.depth.capture()?;
+        sink(DepthFrame {
+            image,
+            intrinsics,
+            pose,
+            stamp: self.clock,
+        });
+        Ok(())
+    }
+
+    /// Plays a primitive's samples (forward, or backward to standing).
+    fn play(&mut self, prim: &MovementPrimitive, reverse: bool) -> Result<f64, ExecError> {
+        let n = prim.samples.len();
+        if n < 2 {
+            return Ok(0.0);
+        }
+        let dt = prim.duration / (n - 1) as f64;
+        let order: Vec<usize> = if reverse {
+            (0..n - 1).rev().collect()
+        } else {
+            (1..n).collect()
+        };
+        let names: Vec<String> = self.library.joint_names.clone();
+        let mut angles = vec![Vec::with_capacity(n - 1); names.len()];
+        for &k in &order {
+            for (j, a) in angles.iter_mut().enumerate() {
+                a.push(prim.samples[k].get(j).copied().ok_or_else(|| {
+                    ExecError::InvalidRequest(format!(
+                        "primitive {:?} sample {k} lacks joint {j}",
+                        prim.id
+                    ))
+                })?);
+            }
+        }
+        let times: Vec<f64> = (1..n).map(|k| k as f64 * dt).collect();
+        let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        self.interpolate(&name_refs, angles, vec![times; names.len()])
+    }
+
+    fn walk(&mut self, plan: &NaoPlan) -> Result<(f64, usize), ExecError> {
+        let steps = &plan.footsteps.steps;
+        if steps.is_empty() {
+            return Ok((0.0, 0));
+        }
+        let feet = self.odometry.feet()?;
+        match self.config.walk {
+            WalkMode::FootSteps => {
+                let (l0, r0) = self.model.standing_soles();
+                let mut left = compose(&feet, &planar(&l0));
+                let mut right = compose(&feet, &planar(&r0));
+                let mut legs = Vec::with_capacity(steps.len());
+                let mut rel = Vec::with_capacity(steps.len());
+                for s in steps {
+                    let (leg, support) = match s.leg {
+                        Leg::Left => ("LLeg", right),
+                        Leg::Right => ("RLeg", left),
+                    };
+                    let r = relative(&support, &s.pose);
+                    legs.push(Value::str(leg));
+                    rel.push(f32s([r.x, r.y, r.theta]));
+                    match s.leg {
+                        Leg::Left => left = s.pose,
+                        Leg::Right => right = s.pose,
+                    }
+                }
+                let d = self.config.step_duration;
+                let times = f32s((1..=steps.len()).map(|k| k as f64 * d));
+                let total = steps.len() as f64 * d;
+                let to = self.timeout(total);
+                self.motion
+                    .call_with_timeout(
+                        "setFootSteps",
+                        &[
+                            Value::List(legs),
+                            Value::List(rel),
+                            times,
+                            Value::Bool(true),
+                        ],
+                        to,
+                    )
+                    .map_err(exec_err)?;
+                self.motion
+                    .call_with_timeout("waitUntilMoveIsFinished", &[], to)
+                    .map_err(exec_err)?;
+                self.clock += total;
+                Ok((total, steps.len()))
+            }
+            WalkMode::MoveTo => {
+                let r = relative(&feet, &plan.feet_goal);
+                let total = steps.len() as f64 * self.config.step_duration;
+                let to = self.timeout(total);
+                self.motion
+                    .call_with_timeout(
+                        "moveTo",
+                        &[
+                            Value::Float(r.x as f32),
+                            Value::Float(r.y as f32),
+                            Value::Float(r.theta as f32),
+                        ],
+                        to,
+                    )
+                    .map_err(exec_err)?;
+                self.clock += total;
+                Ok((total, steps.len()))
+            }
+        }
+    }
+}
+
+impl<M: VolumeMap + ?Sized, D: DepthSource> MotionExecutor<M> for NaoqiExecutor<D> {
+    type Plan = NaoPlan;
+
+    fn initial_scan(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError> {
+        let t0 = self.clock;
+        self.stand()?;
+        let feet = self.odometry.feet()?;
+        let standing = self.model.standing();
+        let (hy, hp) = (self.model.joints.head_yaw, self.model.joints.head_pitch);
+        let (yaws, pitches) = (
+            self.config.scan_yaws.clone(),
+            self.config.scan_pitches.clone(),
+        );
+        let mut last = (0.0, 0.0);
+        for (k, &pitch) in pitches.iter().enumerate() {
+            let row: Vec<f64> = if k % 2 == 0 {
+                yaws.clone()
+            } else {
+                yaws.iter().rev().copied().collect()
+            };
+            for yaw in row {
+                let (lo, hi) = crate::head_pitch_limits(yaw);
+                let p = pitch.clamp(lo, hi);
+                self.head_to(last, yaw, p)?;
+                last = (yaw, p);
+                let mut q = standing.q.clone();
+                q[hy] = yaw;
+                q[hp] = p;
+                let c = Configuration {
+                    base: feet.to_isometry() * standing.base,
+                    q,
+                };
+                self.capture(&c, sink)?;
+            }
+        }
+        self.head_to(last, 0.0, 0.0)?;
+        Ok(self.clock - t0)
+    }
+
+    fn plan(
+        &mut self,
+        ctx: &PlanningContext<'_, M>,
+        candidate: &Candidate,
+    ) -> Result<PlanAttempt<NaoPlan>, ExecError> {
+        self.reach.plan(ctx, candidate).map_err(ExecError::from)
+    }
+
+    fn execute(&mut self, plan: &NaoPlan) -> Result<ExecutionReport, ExecError> {
+        let prim = self.library.get(plan.primitive).cloned().ok_or_else(|| {
+            ExecError::InvalidRequest(format!(
+                "primitive {:?} is not in the library",
+                plan.primitive
+            ))
+        })?;
+        if let Some((p, _)) = self.posture_now.take() {
+            // still leaning from an unobserved primitive: back to standing first
+            self.play(&p, true)?;
+        }
+        let (walk_s, steps) = self.walk(plan)?;
+        let feet = self.odometry.feet()?;
+        let primitive_s = self.play(&prim, false)?;
+        self.posture_now = Some((prim, feet));
+        Ok(ExecutionReport {
+            walk_s,
+            primitive_s,
+            steps,
+        })
+    }
+
+    fn observe(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError> {
+        let t0 = self.clock;
+        let standing = self.model.standing();
+        let (prim, feet) = match self.posture_now.take() {
+            Some(p) => p,
+            None => {
+                let feet = self.odometry.feet()?;
+                let mut p =
+                    MovementPrimitive::clone(self.library.standard.first().ok_or_else(|| {
+                        ExecError::InvalidRequest("the library has no standard primitive".into())
+                    })?);
+                p.samples = vec![standing.q.clone()];
+                p.base_in_feet = vec![standing.base];
+                p.duration = 0.0;
+                (p, feet)
+            }
+        };
+        let (Some(q_end), Some(base_end)) = (prim.samples.last(), prim.base_in_feet.last()) else {
+            return Err(ExecError::InvalidRequest(format!(
+                "primitive {:?} has no samples",
+                prim.id
+            )));
+        };
+        let (q_end, base_end) = (q_end.clone(), *base_end);
+        let (hy, hp) = (self.model.joints.head_yaw, self.model.joints.head_pitch);
+        let yaw = q_end[hy];
+        let p0 = q_end[hp];
+        let (lo, hi) = crate::head_pitch_limits(yaw);
+        let mut last = (yaw, p0);
+        for off in self.config.observe_pitch_offsets.clone() {
+            let p = (p0 + off).clamp(lo, hi);
+            self.head_to(last, yaw, p)?;
+            last = (yaw, p);
+            let mut q = q_end.clone();
+            q[hp] = p;
+            let c = Configuration {
+                base: feet.to_isometry() * base_end,
+                q,
+            };
+            self.capture(&c, sink)?;
+        }
+        self.head_to(last, yaw, p0)?;
+        self.play(&prim, true)?;
+        Ok(self.clock - t0)
+    }
+
+    fn feet_pose(&self) -> Result<FeetPose, ExecError> {
+        self.odometry.feet()
+    }
+
+    fn body_regions(&self) -> Vec<FreeRegion> {
+        match self.odometry.feet() {
+            Ok(f) => vec![FreeRegion::Cylinder {
+                center: Point2::new(f.x, f.y),
+                radius: self.config.body_radius,
+                z_min: -1.0,
+                z_max: 3.0,
+            }],
+            Err(_) => Vec::new(),
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_inverts_compose() {
+        let a = FeetPose::new(0.3, -0.2, 0.7);
+        let b = FeetPose::new(-0.1, 0.05, -0.4);
+        let c = compose(&a, &b);
+        let r = relative(&a, &c);
+        assert!(
+            (r.x - b.x).abs() < 1e-12
+                && (r.y - b.y).abs() < 1e-12
+                && (r.theta - b.theta).abs() < 1e-12
+        );
+    }
+}

@@ -1,0 +1,358 @@
+//! The NAOqi executor against the fake NAOqi (real libqi): a whole stand,
+//! initial scan, walk, primitive and observation sequence, checking every
+//! call the fake recorded and the odometry it integrated.
+#![allow(clippy::unwrap_used)]
+
+#[path = "fake_naoqi/mod.rs"]
+mod fake;
+
+use nbv_core::{CameraIntrinsics, FeetPose, Localizer, MotionExecutor};
+use nbv_kin::footstep::{Footstep, FootstepPlan, Leg};
+use nbv_nao::qi::{ClientConfig, NaoqiConfig, NaoqiExecutor, Session, TumDepthPlayback, Value};
+use nbv_nao::reach::NaoPlan;
+use nbv_nao::{EulerSampling, NaoModel, PrimitiveLibrary, PrimitiveParams};
+use serde_json::Value as Json;
+use std::path::Path;
+use std::sync::Arc;
+
+type Map = nbv_tsdf::TsdfVolume;
+
+fn compose(a: &FeetPose, b: (f64, f64, f64)) -> FeetPose {
+    let (s, c) = a.theta.sin_cos();
+    FeetPose::new(
+        a.x + c * b.0 - s * b.1,
+        a.y + s * b.0 + c * b.1,
+        a.theta + b.2,
+    )
+}
+
+fn write_depth_png(path: &Path, w: u32, h: u32, value: u16) {
+    let f = std::fs::File::create(path).unwrap();
+    let mut e = png::Encoder::new(std::io::BufWriter::new(f), w, h);
+    e.set_color(png::ColorType::Grayscale);
+    e.set_depth(png::BitDepth::Sixteen);
+    let mut wr = e.write_header().unwrap();
+    let data: Vec<u8> = (0..w * h).flat_map(|_| value.to_be_bytes()).collect();
+    wr.write_image_data(&data).unwrap();
+}
+
+fn tum_dir(intr: &CameraIntrinsics) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("nbv-qi-tum-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("depth")).unwrap();
+    write_depth_png(
+        &dir.join("depth/1.png"),
+        intr.width as u32,
+        intr.height as u32,
+        5000,
+    );
+    write_depth_png(
+        &dir.join("depth/2.png"),
+        intr.width as u32,
+        intr.height as u32,
+        10000,
+    );
+    std::fs::write(
+        dir.join("depth.txt"),
+        "# depth maps\n# timestamp filename\n1.0 depth/1.png\n2.0 depth/2.png\n",
+    )
+    .unwrap();
+    dir
+}
+
+fn library(model: &NaoModel) -> PrimitiveLibrary {
+    let mut p = PrimitiveParams::default();
+    let coarse = |s: EulerSampling| EulerSampling {
+        s_alpha: s.alpha_max,
+        s_beta: s.beta_max,
+        ..s
+    };
+    p.full = coarse(p.full);
+    p.exploration = coarse(p.exploration);
+    p.standard.yaw_step = std::f64::consts::PI / 4.0;
+    PrimitiveLibrary::generate(model, &p).unwrap().0
+}
+
+fn calls(session: &Session) -> Vec<(String, String, Json)> {
+    let s = session
+        .service("FakeNaoqi")
+        .unwrap()
+        .call("calls", &[])
+        .unwrap();
+    let j: Json = serde_json::from_str(s.as_str().unwrap()).unwrap();
+    j.as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c[0].as_str().unwrap().to_string(),
+                c[1].as_str().unwrap().to_string(),
+                c[2].clone(),
+            )
+        })
+        .collect()
+}
+
+fn assert_floats(j: &Json, want: &[f64], tol: f64, what: &str) {
+    let got: Vec<f64> = j
+        .as_array()
+        .unwrap_or_else(|| panic!("{what}: {j}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(got.len(), want.len(), "{what}: {got:?} vs {want:?}");
+    for (g, w) in got.iter().zip(want) {
+        assert!((g - w).abs() <= tol, "{what}: {got:?} vs {want:?}");
+    }
+}
+
+#[test]
+fn walk_primitive_observation_sequence() {
+    let Some(f) = fake::FakeNaoqi::start("walk_primitive_observation_sequence") else {
+        return;
+    };
+    let session = Session::connect(&f.url, ClientConfig::default()).unwrap();
+    let model = Arc::new(NaoModel::load().unwrap());
+    let lib = Arc::new(library(&model));
+    let intr = CameraIntrinsics::xtion().scaled(8, 6);
+    let depth = TumDepthPlayback::open(tum_dir(&intr), intr).unwrap();
+    assert_eq!(depth.len(), 2);
+    session
+        .service("FakeNaoqi")
+        .unwrap()
+        .call("reset", &[])
+        .unwrap();
+
+    let start = FeetPose::new(1.0, 2.0, 0.5);
+    let config = NaoqiConfig {
+        scan_yaws: vec![-0.5, 0.5],
+        scan_pitches: vec![0.1],
+        observe_pitch_offsets: vec![-0.1, 0.1],
+        ..NaoqiConfig::default()
+    };
+    let mut exec =
+        NaoqiExecutor::new(&session, model.clone(), lib.clone(), depth, config, start).unwrap();
+    let feet0 = MotionExecutor::<Map>::feet_pose(&exec).unwrap();
+    assert!(
+        (feet0.x - 1.0).abs() < 1e-6
+            && (feet0.y - 2.0).abs() < 1e-6
+            && (feet0.theta - 0.5).abs() < 1e-6
+    );
+
+    // initial scan: two head stops, one frame each, from the playback
+    let mut frames = Vec::new();
+    MotionExecutor::<Map>::initial_scan(&mut exec, &mut |fr| frames.push(fr)).unwrap();
+    assert_eq!(frames.len(), 2);
+    assert!((frames[0].image.data[0] - 1.0).abs() < 1e-6);
+    assert!((frames[1].image.data[0] - 2.0).abs() < 1e-6);
+    assert_eq!(frames[0].intrinsics, intr);
+
+    // walk three steps forward, then play a whole-body primitive
+    let steps = vec![
+        Footstep {
+            leg: Leg::Left,
+            pose: compose(&start, (0.04, 0.05, 0.0)),
+        },
+        Footstep {
+            leg: Leg::Right,
+            pose: compose(&start, (0.08, -0.05, 0.0)),
+        },
+        Footstep {
+            leg: Leg::Left,
+            pose: compose(&start, (0.08, 0.05, 0.0)),
+        },
+    ];
+    let goal = compose(&start, (0.08, 0.0, 0.0));
+    let prim = lib
+        .full
+        .iter()
+        .find(|p| p.samples.len() > 3)
+        .unwrap()
+        .clone();
+    let plan = NaoPlan {
+        footsteps: FootstepPlan {
+            steps,
+            cost: 0.0,
+            expanded: 0,
+            weight: 1.0,
+        },
+        primitive: prim.id,
+        feet_goal: goal,
+    };
+    let report = MotionExecutor::<Map>::execute(&mut exec, &plan).unwrap();
+    assert_eq!(report.steps, 3);
+    assert!((report.walk_s - 3.0).abs() < 1e-9);
+    assert!(
+        (report.primitive_s - prim.duration).abs() < 1e-6,
+        "{} vs {}",
+        report.primitive_s,
+        prim.duration
+    );
+    let feet = MotionExecutor::<Map>::feet_pose(&exec).unwrap();
+    assert!(
+        (feet.x - goal.x).abs() < 1e-5
+            && (feet.y - goal.y).abs() < 1e-5
+            && (feet.theta - goal.theta).abs() < 1e-5,
+        "odometry {feet:?} vs goal {goal:?}"
+    );
+
+    // observation: two frames at the primitive's final posture
+    let mut obs = Vec::new();
+    MotionExecutor::<Map>::observe(&mut exec, &mut |fr| obs.push(fr)).unwrap();
+    assert_eq!(obs.len(), 2);
+    assert!(obs
+        .iter()
+        .all(|f| f.pose.translation.vector.iter().all(|v| v.is_finite())));
+
+    // the odometry localizer agrees with the executor and the fake's joints
+    let loc = exec.odometry();
+    let lf = loc.feet_pose().unwrap();
+    assert!((lf.x - goal.x).abs() < 1e-5 && (lf.y - goal.y).abs() < 1e-5);
+    let cam = loc.sensor_pose(0.0).unwrap();
+    let mut ws = nbv_kin::KinWorkspace::default();
+    let standing = model.standing();
+    let expect = model
+        .camera_pose(
+            &nbv_kin::Configuration {
+                base: goal.to_isometry() * standing.base,
+                q: prim.samples[0].clone(),
+            },
+            &mut ws,
+        )
+        .unwrap();
+    assert!(
+        (cam.translation.vector - expect.translation.vector).norm() < 1e-4,
+        "{cam:?} vs {expect:?}"
+    );
+
+    // every call the fake recorded, in order
+    let rec = calls(&session);
+    let names: Vec<String> = rec.iter().map(|c| format!("{}.{}", c.0, c.1)).collect();
+    let mut i = 0;
+    let mut expect_next = |want: &str| -> usize {
+        while i < names.len() && names[i] != want {
+            assert!(
+                names[i] == "ALMotion.getRobotPosition" || names[i] == "ALMotion.getAngles",
+                "unexpected call {} before {want}; all: {names:?}",
+                names[i]
+            );
+            i += 1;
+        }
+        assert!(i < names.len(), "missing {want}; all: {names:?}");
+        i += 1;
+        i - 1
+    };
+    expect_next("ALMotion.wakeUp");
+    let k = expect_next("ALRobotPosture.goToPosture");
+    assert_eq!(rec[k].2[0], "StandInit");
+    assert_floats(
+        &Json::Array(vec![rec[k].2[1].clone()]),
+        &[0.5],
+        1e-6,
+        "posture speed",
+    );
+    expect_next("ALRobotPosture.goToPosture");
+    for (yaw, pitch) in [(-0.5, 0.1), (0.5, 0.1), (0.0, 0.0)] {
+        let k = expect_next("ALMotion.angleInterpolation");
+        assert_eq!(rec[k].2[0], serde_json::json!(["HeadYaw", "HeadPitch"]));
+        assert_floats(&rec[k].2[1][0], &[yaw], 1e-6, "scan yaw");
+        assert_floats(&rec[k].2[1][1], &[pitch], 1e-6, "scan pitch");
+        assert_eq!(rec[k].2[3], true);
+    }
+    let k = expect_next("ALMotion.setFootSteps");
+    assert_eq!(rec[k].2[0], serde_json::json!(["LLeg", "RLeg", "LLeg"]));
+    // each step relative to the other foot (feet 0.1 m apart at standing)
+    let (l0, r0) = model.standing_soles();
+    let sep = l0.translation.y - r0.translation.y;
+    assert!((sep - 0.1).abs() < 1e-3, "standing feet separation {sep}");
+    let st = &rec[k].2[1];
+    assert_floats(
+        &st[0],
+        &[0.04, 0.05 - r0.translation.y, 0.0],
+        1e-5,
+        "step 1",
+    );
+    assert_floats(&st[1], &[0.04, -0.1, 0.0], 1e-5, "step 2");
+    assert_floats(&st[2], &[0.0, 0.1, 0.0], 1e-5, "step 3");
+    assert_floats(&rec[k].2[2], &[1.0, 2.0, 3.0], 1e-6, "step times");
+    assert_eq!(rec[k].2[3], true);
+    expect_next("ALMotion.waitUntilMoveIsFinished");
+    // the primitive: every joint, samples 1.. every T_sampling
+    let k = expect_next("ALMotion.angleInterpolation");
+    let joints: Vec<Json> = lib
+        .joint_names
+        .iter()
+        .map(|n| Json::from(n.as_str()))
+        .collect();
+    assert_eq!(rec[k].2[0], Json::Array(joints.clone()));
+    let n = prim.samples.len();
+    let dt = prim.duration / (n - 1) as f64;
+    let times: Vec<f64> = (1..n).map(|s| s as f64 * dt).collect();
+    for j in 0..lib.joint_names.len() {
+        let want: Vec<f64> = prim.samples[1..].iter().map(|q| q[j]).collect();
+        assert_floats(&rec[k].2[1][j], &want, 1e-6, &format!("joint {j} angles"));
+        assert_floats(&rec[k].2[2][j], &times, 1e-6, &format!("joint {j} times"));
+    }
+    // observation: head pitch offsets around the primitive's final pitch
+    let q_end = prim.samples.last().unwrap();
+    let (hy, hp) = (model.joints.head_yaw, model.joints.head_pitch);
+    let (lo, hi) = nbv_nao::head_pitch_limits(q_end[hy]);
+    for off in [-0.1, 0.1, 0.0] {
+        let k = expect_next("ALMotion.angleInterpolation");
+        assert_floats(
+            &rec[k].2[1][1],
+            &[(q_end[hp] + off).clamp(lo, hi)],
+            1e-6,
+            "observe pitch",
+        );
+    }
+    // back to standing: the samples in reverse
+    let k = expect_next("ALMotion.angleInterpolation");
+    assert_eq!(rec[k].2[0], Json::Array(joints));
+    let want: Vec<f64> = prim.samples[..n - 1].iter().rev().map(|q| q[0]).collect();
+    assert_floats(&rec[k].2[1][0], &want, 1e-6, "reverse play");
+    assert!(
+        rec[i..]
+            .iter()
+            .all(|c| c.1 == "getRobotPosition" || c.1 == "getAngles"),
+        "{:?}",
+        &names[i..]
+    );
+
+    // the fake's joints are back at the primitive's first sample
+    let motion = session.service("ALMotion").unwrap();
+    let q = motion
+        .call(
+            "getAngles",
+            &[
+                Value::List(
+                    lib.joint_names
+                        .iter()
+                        .map(|s| Value::str(s.clone()))
+                        .collect(),
+                ),
+                Value::Bool(true),
+            ],
+        )
+        .unwrap();
+    let q: Vec<f64> = q
+        .as_slice()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    for (a, b) in q.iter().zip(&prim.samples[0]) {
+        assert!((a - b).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn tum_playback_rejects_bad_directories() {
+    let intr = CameraIntrinsics::xtion().scaled(8, 6);
+    assert!(TumDepthPlayback::open("/nonexistent-nbv-dir", intr).is_err());
+    let dir = std::env::temp_dir().join(format!("nbv-qi-tum-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("depth.txt"), "# nothing\n").unwrap();
+    assert!(TumDepthPlayback::open(&dir, intr).is_err());
+    std::fs::write(dir.join("depth.txt"), "abc depth/1.png\n").unwrap();
+    assert!(TumDepthPlayback::open(&dir, intr).is_err());
+}
