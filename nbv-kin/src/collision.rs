@@ -31,7 +31,9 @@ use parry3d_f64::shape::{Cuboid, SharedShape};
 pub struct PosedShape {
     /// The link it belongs to.
     pub link: usize,
-    /// World pose of the shape (parry conventions: cylinders and capsules along local y... see [`shape_of`]).
+    /// World pose of the shape in parry's conventions (a parry cylinder's axis
+    /// is its local y, a capsule here is built along its local z; the URDF
+    /// axis fix is already folded in, see [`shape_of`]).
     pub pose: Isometry3<f64>,
     /// The shape.
     pub shape: SharedShape,
