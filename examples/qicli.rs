@@ -133,7 +133,7 @@ fn main() -> ExitCode {
     match run(Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
-            eout!("qicli: {msg}");
+            eprintln!("qicli: {msg}");
             ExitCode::FAILURE
         }
     }

@@ -11,4 +11,5 @@ pub use nbv_sim as sim;
 pub use nbv_tsdf as tsdf;
 pub use nbv_views as views;
 
+pub mod scenario;
 pub mod viz;

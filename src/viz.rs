@@ -62,7 +62,11 @@ impl Raster {
         let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
         for k in 0..=n {
             let t = k as f64 / n as f64;
-            self.put((a.0 + (b.0 - a.0) * t).round() as i64, (a.1 + (b.1 - a.1) * t).round() as i64, c);
+            self.put(
+                (a.0 + (b.0 - a.0) * t).round() as i64,
+                (a.1 + (b.1 - a.1) * t).round() as i64,
+                c,
+            );
         }
     }
 }
@@ -85,11 +89,20 @@ pub struct TopDownScene<'a> {
 /// Writes a top-down PNG: M2D^e occupied cells black, M2D cells dark grey,
 /// MU light blue, frontier cells blue, free white; then the overlay.
 /// `scale` is pixels per map cell (>= 1).
-pub fn top_down_png(path: &Path, maps: &GroundMaps, scene: &TopDownScene<'_>, scale: usize) -> Result<(), VizError> {
+pub fn top_down_png(
+    path: &Path,
+    maps: &GroundMaps,
+    scene: &TopDownScene<'_>,
+    scale: usize,
+) -> Result<(), VizError> {
     let g = &maps.m2d_e;
     let s = scale.max(1);
     let (w, h) = (g.width * s, g.height * s);
-    let mut r = Raster { w, h, px: vec![[255, 255, 255]; w * h] };
+    let mut r = Raster {
+        w,
+        h,
+        px: vec![[255, 255, 255]; w * h],
+    };
     for j in 0..g.height {
         for i in 0..g.width {
             let k = g.index(i, j);
@@ -113,7 +126,11 @@ pub fn top_down_png(path: &Path, maps: &GroundMaps, scene: &TopDownScene<'_>, sc
     for &(i, j) in &maps.frontier {
         for dy in 0..s {
             for dx in 0..s {
-                r.put((i * s + dx) as i64, ((g.height - 1 - j) * s + dy) as i64, [30, 90, 220]);
+                r.put(
+                    (i * s + dx) as i64,
+                    ((g.height - 1 - j) * s + dy) as i64,
+                    [30, 90, 220],
+                );
             }
         }
     }
@@ -130,7 +147,11 @@ pub fn top_down_png(path: &Path, maps: &GroundMaps, scene: &TopDownScene<'_>, sc
         let (u, v) = to_px(p.x, p.y);
         let len = 3.0 * s as f64;
         r.disc(u, v, s as f64 * 0.8, col);
-        r.line((u, v), (u + len * p.theta.cos(), v - len * p.theta.sin()), col);
+        r.line(
+            (u, v),
+            (u + len * p.theta.cos(), v - len * p.theta.sin()),
+            col,
+        );
     };
     for (k, (left, p)) in scene.footsteps.iter().enumerate() {
         let (u, v) = to_px(p.x, p.y);
@@ -156,14 +177,24 @@ pub fn top_down_png(path: &Path, maps: &GroundMaps, scene: &TopDownScene<'_>, sc
         for k in 0..n {
             let a = k as f64 / n as f64 * std::f64::consts::TAU;
             let b = (k + 1) as f64 / n as f64 * std::f64::consts::TAU;
-            r.line((u + rr * a.cos(), v + rr * a.sin()), (u + rr * b.cos(), v + rr * b.sin()), [230, 190, 0]);
+            r.line(
+                (u + rr * a.cos(), v + rr * a.sin()),
+                (u + rr * b.cos(), v + rr * b.sin()),
+                [230, 190, 0],
+            );
         }
     }
-    let file = std::fs::File::create(path).map_err(|source| VizError::Io { path: path.display().to_string(), source })?;
+    let file = std::fs::File::create(path).map_err(|source| VizError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w as u32, h as u32);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
-    let png_err = |e: png::EncodingError| VizError::Png { path: path.display().to_string(), message: e.to_string() };
+    let png_err = |e: png::EncodingError| VizError::Png {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
     let mut writer = enc.write_header().map_err(png_err)?;
     let bytes: Vec<u8> = r.px.iter().flatten().copied().collect();
     writer.write_image_data(&bytes).map_err(png_err)?;
@@ -183,11 +214,25 @@ pub struct UnknownSeries {
 
 /// Writes the Fig. 11 plot: unknown voxels in the POI sphere after each NBV.
 pub fn unknown_svg(path: &Path, title: &str, series: &[UnknownSeries]) -> Result<(), VizError> {
-    let svg_err = |e: String| VizError::Svg { path: path.display().to_string(), message: e };
+    let svg_err = |e: String| VizError::Svg {
+        path: path.display().to_string(),
+        message: e,
+    };
     let root = SVGBackend::new(path, (720, 420)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| svg_err(e.to_string()))?;
-    let n = series.iter().map(|s| s.values.len()).max().unwrap_or(1).max(2);
-    let ymax = series.iter().flat_map(|s| s.values.iter().copied()).max().unwrap_or(1).max(1) as f64 * 1.1;
+    let n = series
+        .iter()
+        .map(|s| s.values.len())
+        .max()
+        .unwrap_or(1)
+        .max(2);
+    let ymax = series
+        .iter()
+        .flat_map(|s| s.values.iter().copied())
+        .max()
+        .unwrap_or(1)
+        .max(1) as f64
+        * 1.1;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 20))
         .margin(15)
@@ -201,10 +246,19 @@ pub fn unknown_svg(path: &Path, title: &str, series: &[UnknownSeries]) -> Result
         .y_desc("unknown voxels in the POI sphere")
         .draw()
         .map_err(|e| svg_err(e.to_string()))?;
-    let colors = [RGBColor(200, 60, 20), RGBColor(30, 90, 200), RGBColor(30, 150, 60)];
+    let colors = [
+        RGBColor(200, 60, 20),
+        RGBColor(30, 90, 200),
+        RGBColor(30, 150, 60),
+    ];
     for (k, s) in series.iter().enumerate() {
         let col = colors[k % colors.len()];
-        let pts: Vec<(f64, f64)> = s.values.iter().enumerate().map(|(i, &v)| (i as f64, v as f64)).collect();
+        let pts: Vec<(f64, f64)> = s
+            .values
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| (i as f64, v as f64))
+            .collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), col.stroke_width(2)))
             .map_err(|e| svg_err(e.to_string()))?
@@ -213,7 +267,11 @@ pub fn unknown_svg(path: &Path, title: &str, series: &[UnknownSeries]) -> Result
         chart
             .draw_series(pts.iter().enumerate().map(|(i, &(x, y))| {
                 let diamond = i > 0 && s.target.get(i - 1).copied().unwrap_or(false);
-                let style = if diamond { col.filled() } else { col.stroke_width(1) };
+                let style = if diamond {
+                    col.filled()
+                } else {
+                    col.stroke_width(1)
+                };
                 EmptyElement::at((x, y))
                     + Polygon::new(vec![(0, -6), (6, 0), (0, 6), (-6, 0)], style)
             }))

@@ -292,6 +292,11 @@ pub struct GroundMapParams {
     pub dilation: usize,
     /// Regions that count as free because the robot stands there (default none).
     pub free_regions: Vec<FreeRegion>,
+    /// Regions where *unknown* voxels count as empty while observed occupied
+    /// ones still count: the blind ring around the robot's feet that its own
+    /// body hides from the head camera (default none).
+    #[serde(default)]
+    pub blind_regions: Vec<FreeRegion>,
 }
 
 impl Default for GroundMapParams {
@@ -302,6 +307,7 @@ impl Default for GroundMapParams {
             z_max: 0.85,
             dilation: 2,
             free_regions: Vec::new(),
+            blind_regions: Vec::new(),
         }
     }
 }
@@ -323,7 +329,12 @@ impl GroundMapParams {
                 expected: "finite and < z_max",
             });
         }
-        if let Some(i) = self.free_regions.iter().position(|r| !r.is_valid()) {
+        if let Some(i) = self
+            .free_regions
+            .iter()
+            .chain(&self.blind_regions)
+            .position(|r| !r.is_valid())
+        {
             return Err(CoreError::OutOfRange {
                 what: "ground map free region",
                 value: i as f64,

@@ -161,6 +161,14 @@ pub trait MotionExecutor<M: VolumeMap + ?Sized> {
     fn body_regions(&self) -> Vec<FreeRegion> {
         Vec::new()
     }
+
+    /// Regions around the robot that its own body hides from its camera:
+    /// there, unknown voxels count as empty in the planning maps but observed
+    /// occupied ones still count (see `GroundMapParams::blind_regions`). The
+    /// default is none.
+    fn blind_regions(&self) -> Vec<FreeRegion> {
+        Vec::new()
+    }
 }
 
 /// Where the sensor and the feet are (motion capture, odometry, ground truth).

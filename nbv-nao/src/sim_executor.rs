@@ -16,8 +16,15 @@
 //!   frame per offset; then the primitive is played back to standing.
 //!
 //! Depth frames are rendered by ray casting the scene and the robot's own
-//! posed collision shapes; pixels that see the robot are set to "no return"
-//! before the frame is handed over, so the robot never enters its own map.
+//! posed collision shapes; pixels that see the robot are set to a depth
+//! below the sensor's `min_range` (which the map ignores) before the frame is
+//! handed over, so the robot never enters its own map and never carves.
+//! A surface closer than the sensor's `min_range` is reported with its true
+//! (too small) depth rather than as 0, which the map ignores: so a 0 pixel
+//! always means "nothing within `max_range`", and the map may carve free
+//! space along it (`nbv_tsdf::TsdfConfig::carve_no_return`). A real Xtion
+//! reports both as 0; enable that carving on a real robot only where no
+//! return means open space.
 //! Frames are stamped with the ground-truth sensor pose (optionally noisy,
 //! see [`SimNaoConfig::pose_noise`]).
 //!
@@ -60,9 +67,11 @@ pub struct SimNaoConfig {
     pub placement_noise: f64,
     /// Standard deviation of the heading noise per footstep, rad (default 0).
     pub heading_noise: f64,
-    /// HeadYaw values of the initial scan, rad (default -1.8 to 1.8 in 0.3 steps).
+    /// HeadYaw values of the initial scan, rad (default -2.0 to 2.0 in 0.25 steps).
     pub scan_yaws: Vec<f64>,
-    /// HeadPitch values of the initial scan, rad, positive down (default -0.3, 0.1, 0.45).
+    /// HeadPitch values of the initial scan, rad, positive down (default -0.6,
+    /// -0.15, 0.25, 0.5: up far enough that the space above the robot up to
+    /// `z_max` is seen, down far enough that the floor next to the feet is).
     pub scan_pitches: Vec<f64>,
     /// HeadPitch offsets of the observation sweep, rad (default -0.3 to 0.3 in 0.15 steps).
     pub observe_pitch_offsets: Vec<f64>,
@@ -74,8 +83,12 @@ pub struct SimNaoConfig {
     /// and radians (default 0: motion-capture accuracy is assumed perfect).
     pub pose_noise: f64,
     /// Radius of the vertical cylinder around the feet that counts as free in
-    /// the planning maps (the robot's own body), metres (default 0.25).
+    /// the planning maps (the robot's own body), metres (default 0.2).
     pub body_radius: f64,
+    /// Radius of the cylinder around the feet where unknown space counts as
+    /// free (observed obstacles still count): the ring next to the feet that
+    /// the robot's own body hides from its head camera, metres (default 0.6).
+    pub blind_radius: f64,
 }
 
 impl Default for SimNaoConfig {
@@ -87,13 +100,14 @@ impl Default for SimNaoConfig {
             step_duration: 1.0,
             placement_noise: 0.0,
             heading_noise: 0.0,
-            scan_yaws: (0..13).map(|k| -1.8 + 0.3 * k as f64).collect(),
-            scan_pitches: vec![-0.3, 0.1, 0.45],
+            scan_yaws: (0..17).map(|k| -2.0 + 0.25 * k as f64).collect(),
+            scan_pitches: vec![-0.6, -0.15, 0.25, 0.5],
             observe_pitch_offsets: vec![-0.3, -0.15, 0.0, 0.15, 0.3],
             head_speed: 0.3,
             frame_period: 0.5,
             pose_noise: 0.0,
-            body_radius: 0.25,
+            body_radius: 0.2,
+            blind_radius: 0.6,
         }
     }
 }
@@ -134,7 +148,10 @@ pub struct SimulatedNao {
 
 impl std::fmt::Debug for SimulatedNao {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SimulatedNao").field("feet", &self.feet).field("clock", &self.clock).finish()
+        f.debug_struct("SimulatedNao")
+            .field("feet", &self.feet)
+            .field("clock", &self.clock)
+            .finish()
     }
 }
 
@@ -155,8 +172,13 @@ impl SimulatedNao {
         start: FeetPose,
         config: SimNaoConfig,
     ) -> Result<Self, ExecError> {
-        start.validate().map_err(|e| ExecError::InvalidRequest(format!("start pose: {e}")))?;
-        config.capture.validate().map_err(|e| ExecError::InvalidRequest(format!("capture intrinsics: {e}")))?;
+        start
+            .validate()
+            .map_err(|e| ExecError::InvalidRequest(format!("start pose: {e}")))?;
+        config
+            .capture
+            .validate()
+            .map_err(|e| ExecError::InvalidRequest(format!("capture intrinsics: {e}")))?;
         for (what, v) in [
             ("noise_coeff", config.noise_coeff),
             ("step_duration", config.step_duration),
@@ -165,13 +187,19 @@ impl SimulatedNao {
             ("frame_period", config.frame_period),
             ("pose_noise", config.pose_noise),
             ("body_radius", config.body_radius),
+            ("blind_radius", config.blind_radius),
         ] {
             if !v.is_finite() || v < 0.0 {
-                return Err(ExecError::InvalidRequest(format!("{what} must be finite and >= 0, got {v}")));
+                return Err(ExecError::InvalidRequest(format!(
+                    "{what} must be finite and >= 0, got {v}"
+                )));
             }
         }
         if !config.head_speed.is_finite() || config.head_speed <= 0.0 {
-            return Err(ExecError::InvalidRequest(format!("head_speed must be > 0, got {}", config.head_speed)));
+            return Err(ExecError::InvalidRequest(format!(
+                "head_speed must be > 0, got {}",
+                config.head_speed
+            )));
         }
         let rng = StdRng::seed_from_u64(config.seed);
         Ok(Self {
@@ -213,9 +241,12 @@ impl SimulatedNao {
 
     /// Poses the robot's collision shapes for `config` (base in the world).
     fn pose_body(&mut self, config: &Configuration) -> Result<(), ExecError> {
-        self.model.posed_shapes(config, &mut self.ws, &mut self.kin_shapes).map_err(exec_err)?;
+        self.model
+            .posed_shapes(config, &mut self.ws, &mut self.kin_shapes)
+            .map_err(exec_err)?;
         self.sim_shapes.clear();
-        self.sim_shapes.extend(self.kin_shapes.iter().map(|s| (s.pose, s.shape.clone())));
+        self.sim_shapes
+            .extend(self.kin_shapes.iter().map(|s| (s.pose, s.shape.clone())));
         Ok(())
     }
 
@@ -230,7 +261,9 @@ impl SimulatedNao {
                     .and_then(|s| self.model.robot.link_names().get(s.link))
                     .map(String::as_str)
                     .unwrap_or("?");
-                Err(ExecError::Contact { what: format!("{what}: link {link} touches '{}'", c.object) })
+                Err(ExecError::Contact {
+                    what: format!("{what}: link {link} touches '{}'", c.object),
+                })
             }
             Err(e) => Err(exec_err(e)),
         }
@@ -239,38 +272,78 @@ impl SimulatedNao {
     /// A configuration in the world: the feet frame at `feet`, the torso at
     /// `base_in_feet`, joints `q`.
     fn world_config(feet: &FeetPose, base_in_feet: &Isometry3<f64>, q: &[f64]) -> Configuration {
-        Configuration { base: feet.to_isometry() * base_in_feet, q: q.to_vec() }
+        Configuration {
+            base: feet.to_isometry() * base_in_feet,
+            q: q.to_vec(),
+        }
     }
 
     /// Renders one frame from `config` and hands it to `sink`.
-    fn capture(&mut self, config: &Configuration, sink: &mut dyn FnMut(DepthFrame)) -> Result<(), ExecError> {
-        let cam = self.model.camera_pose(config, &mut self.ws).map_err(exec_err)?;
+    fn capture(
+        &mut self,
+        config: &Configuration,
+        sink: &mut dyn FnMut(DepthFrame),
+    ) -> Result<(), ExecError> {
+        let cam = self
+            .model
+            .camera_pose(config, &mut self.ws)
+            .map_err(exec_err)?;
         self.pose_body(config)?;
-        let noise = (self.config.noise_coeff > 0.0).then(|| DepthNoise::from_rng(&mut self.rng, self.config.noise_coeff));
-        let (mut image, mask) =
-            self.world.render_depth(&cam, &self.config.capture, &self.sim_shapes, noise).map_err(exec_err)?;
+        let noise = (self.config.noise_coeff > 0.0)
+            .then(|| DepthNoise::from_rng(&mut self.rng, self.config.noise_coeff));
+        // Rendered without the near limit: a surface closer than the sensor's
+        // `min_range` keeps its (too small) depth, which the map ignores, so
+        // that "no return" (0) always means "nothing within max_range".
+        let render = CameraIntrinsics {
+            min_range: 0.0,
+            ..self.config.capture
+        };
+        let (mut image, mask) = self
+            .world
+            .render_depth(&cam, &render, &self.sim_shapes, noise)
+            .map_err(exec_err)?;
+        // Pixels that see the robot are marked "too close" (a depth below
+        // min_range, which the map ignores), not "no return": a no-return
+        // pixel may carve free space through the robot into the scene.
+        let masked = (self.config.capture.min_range * 0.5) as f32;
         for (d, m) in image.data.iter_mut().zip(&mask) {
             if *m {
-                *d = 0.0;
+                *d = masked;
             }
         }
         let pose = if self.config.pose_noise > 0.0 {
             let n = Normal::new(0.0, self.config.pose_noise).map_err(exec_err)?;
-            let t = Vector3::new(n.sample(&mut self.rng), n.sample(&mut self.rng), n.sample(&mut self.rng));
-            let r = Vector3::new(n.sample(&mut self.rng), n.sample(&mut self.rng), n.sample(&mut self.rng));
+            let t = Vector3::new(
+                n.sample(&mut self.rng),
+                n.sample(&mut self.rng),
+                n.sample(&mut self.rng),
+            );
+            let r = Vector3::new(
+                n.sample(&mut self.rng),
+                n.sample(&mut self.rng),
+                n.sample(&mut self.rng),
+            );
             Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r)) * cam
         } else {
             cam
         };
         self.clock += self.config.frame_period;
-        sink(DepthFrame { image, intrinsics: self.config.capture, pose, stamp: self.clock });
+        sink(DepthFrame {
+            image,
+            intrinsics: self.config.capture,
+            pose,
+            stamp: self.clock,
+        });
         Ok(())
     }
 
     fn primitive(&self, plan: &NaoPlan) -> Result<&MovementPrimitive, ExecError> {
-        self.library
-            .get(plan.primitive)
-            .ok_or_else(|| ExecError::InvalidRequest(format!("primitive {:?} is not in the library", plan.primitive)))
+        self.library.get(plan.primitive).ok_or_else(|| {
+            ExecError::InvalidRequest(format!(
+                "primitive {:?} is not in the library",
+                plan.primitive
+            ))
+        })
     }
 
     /// Plays the footsteps; returns the robot time.
@@ -281,7 +354,11 @@ impl SimulatedNao {
         let feet_iso = start.to_isometry();
         let mut left = planar(&(feet_iso * l0));
         let mut right = planar(&(feet_iso * r0));
-        let mut record = WalkRecord { from: start, to: start, steps: Vec::new() };
+        let mut record = WalkRecord {
+            from: start,
+            to: start,
+            steps: Vec::new(),
+        };
         let mut t = 0.0;
         let place = Normal::new(0.0, self.config.placement_noise.max(1e-300)).map_err(exec_err)?;
         let turn = Normal::new(0.0, self.config.heading_noise.max(1e-300)).map_err(exec_err)?;
@@ -328,7 +405,11 @@ fn planar(iso: &Isometry3<f64>) -> FeetPose {
 
 fn midpoint(a: &FeetPose, b: &FeetPose) -> FeetPose {
     let d = nbv_core::geom::wrap_angle(b.theta - a.theta);
-    FeetPose::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), nbv_core::geom::wrap_angle(a.theta + 0.5 * d))
+    FeetPose::new(
+        0.5 * (a.x + b.x),
+        0.5 * (a.y + b.y),
+        nbv_core::geom::wrap_angle(a.theta + 0.5 * d),
+    )
 }
 
 impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
@@ -343,13 +424,18 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
         let mut last = (0.0, 0.0);
         for (k, &pitch) in pitches.iter().enumerate() {
             // Serpentine: sweep left-to-right, then right-to-left.
-            let row: Vec<f64> = if k % 2 == 0 { yaws.clone() } else { yaws.iter().rev().copied().collect() };
+            let row: Vec<f64> = if k % 2 == 0 {
+                yaws.clone()
+            } else {
+                yaws.iter().rev().copied().collect()
+            };
             for yaw in row {
                 let mut q = standing.q.clone();
                 q[hy] = yaw;
                 let (lo, hi) = crate::head_pitch_limits(yaw);
                 q[hp] = pitch.clamp(lo, hi);
-                self.clock += ((yaw - last.0).abs().max((q[hp] - last.1).abs())) / self.config.head_speed;
+                self.clock +=
+                    ((yaw - last.0).abs().max((q[hp] - last.1).abs())) / self.config.head_speed;
                 last = (yaw, q[hp]);
                 let c = Self::world_config(&self.feet, &standing.base, &q);
                 self.capture(&c, sink)?;
@@ -358,7 +444,11 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
         Ok(self.clock - t0)
     }
 
-    fn plan(&mut self, ctx: &PlanningContext<'_, M>, candidate: &Candidate) -> Result<PlanAttempt<SimPlan>, ExecError> {
+    fn plan(
+        &mut self,
+        ctx: &PlanningContext<'_, M>,
+        candidate: &Candidate,
+    ) -> Result<PlanAttempt<SimPlan>, ExecError> {
         self.reach.plan(ctx, candidate).map_err(ExecError::from)
     }
 
@@ -367,7 +457,11 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
         let (walk_s, steps) = self.walk(plan)?;
         self.clock += walk_s;
         let prim = self.primitive(plan)?.clone();
-        let dt = if prim.samples.len() > 1 { prim.duration / (prim.samples.len() - 1) as f64 } else { 0.0 };
+        let dt = if prim.samples.len() > 1 {
+            prim.duration / (prim.samples.len() - 1) as f64
+        } else {
+            0.0
+        };
         for (k, (q, base)) in prim.samples.iter().zip(&prim.base_in_feet).enumerate() {
             let c = Self::world_config(&self.feet, base, q);
             self.pose_body(&c)?;
@@ -380,7 +474,11 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
         if let (Some(q), Some(base)) = (prim.samples.last(), prim.base_in_feet.last()) {
             self.posture = Some((Self::world_config(&self.feet, base, q), prim.duration));
         }
-        Ok(ExecutionReport { walk_s, primitive_s: prim.duration, steps })
+        Ok(ExecutionReport {
+            walk_s,
+            primitive_s: prim.duration,
+            steps,
+        })
     }
 
     fn observe(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError> {
@@ -419,8 +517,17 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
         vec![FreeRegion::Cylinder {
             center: Point2::new(self.feet.x, self.feet.y),
             radius: self.config.body_radius,
-            z_min: f64::NEG_INFINITY,
-            z_max: f64::INFINITY,
+            z_min: -1.0,
+            z_max: 3.0,
+        }]
+    }
+
+    fn blind_regions(&self) -> Vec<FreeRegion> {
+        vec![FreeRegion::Cylinder {
+            center: Point2::new(self.feet.x, self.feet.y),
+            radius: self.config.blind_radius,
+            z_min: -1.0,
+            z_max: 3.0,
         }]
     }
 }

@@ -77,6 +77,7 @@ impl TsdfVolume {
         yr: &Range<usize>,
         zr: &Range<usize>,
         regions: &[FreeRegion],
+        blind: &[FreeRegion],
         enough: u8,
     ) -> u8 {
         // `enough == 0` means: stop at the first bit set.
@@ -107,7 +108,7 @@ impl TsdfVolume {
                         lo..hi
                     };
                     let (sx, sy, sz) = (sub(xr, bi), sub(yr, bj), sub(zr, bk));
-                    let in_region = !regions.is_empty() && {
+                    let in_region = !(regions.is_empty() && blind.is_empty()) && {
                         let lo =
                             self.voxel_center(sx.start as i64, sy.start as i64, sz.start as i64);
                         let hi = self.voxel_center(
@@ -115,7 +116,10 @@ impl TsdfVolume {
                             sy.end as i64 - 1,
                             sz.end as i64 - 1,
                         );
-                        regions.iter().any(|r| region_meets_box(r, &lo, &hi))
+                        regions
+                            .iter()
+                            .chain(blind)
+                            .any(|r| region_meets_box(r, &lo, &hi))
                     };
                     if !in_region {
                         if s == 0 || (s | flags) == flags {
@@ -133,21 +137,23 @@ impl TsdfVolume {
                     for k in sz.clone() {
                         for j in sy.clone() {
                             for i in sx.clone() {
+                                let v = if slot == NO_BLOCK {
+                                    Default::default()
+                                } else {
+                                    self.voxel_in_grid(i, j, k)
+                                };
                                 if in_region {
                                     let c = Point3::new(
                                         self.origin.x + (i as f64 + 0.5) * vs,
                                         self.origin.y + (j as f64 + 0.5) * vs,
                                         self.origin.z + (k as f64 + 0.5) * vs,
                                     );
-                                    if regions.iter().any(|r| r.contains(&c)) {
+                                    if regions.iter().any(|r| r.contains(&c))
+                                        || (v.weight == 0 && blind.iter().any(|r| r.contains(&c)))
+                                    {
                                         continue;
                                     }
                                 }
-                                let v = if slot == NO_BLOCK {
-                                    Default::default()
-                                } else {
-                                    self.voxel_in_grid(i, j, k)
-                                };
                                 if v.weight == 0 {
                                     flags |= HAS_UNKNOWN;
                                 } else if v.tsdf < 0 {
@@ -168,7 +174,7 @@ impl TsdfVolume {
     fn check_params(&self, p: &GroundMapParams) -> Result<(), MapError> {
         p.validate()
             .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
-        for r in &p.free_regions {
+        for r in p.free_regions.iter().chain(&p.blind_regions) {
             let ok = match r {
                 FreeRegion::Cylinder {
                     center,
@@ -221,6 +227,7 @@ impl TsdfVolume {
                     &yrs[j],
                     &zr,
                     &p.free_regions,
+                    &p.blind_regions,
                     HAS_UNKNOWN | HAS_OCCUPIED,
                 );
             }
@@ -266,7 +273,7 @@ impl TsdfVolume {
                 let zc = &zrs[k];
                 let zr = zc.start.max(zall.start)..zc.end.min(zall.end);
                 for (i, c) in out.iter_mut().enumerate() {
-                    *c = self.scan(&xr[i], &yrs[j], &zr, &p.free_regions, 0) != 0;
+                    *c = self.scan(&xr[i], &yrs[j], &zr, &p.free_regions, &p.blind_regions, 0) != 0;
                 }
             });
         Ok(grid)

@@ -283,7 +283,13 @@ where
             let t = Instant::now();
             let mut params = self.config.ground.clone();
             params.free_regions.extend(self.executor.body_regions());
-            if let Some(r) = params.free_regions.iter().find(|r| !r.is_valid()) {
+            params.blind_regions.extend(self.executor.blind_regions());
+            if let Some(r) = params
+                .free_regions
+                .iter()
+                .chain(&params.blind_regions)
+                .find(|r| !r.is_valid())
+            {
                 return Err(PlannerError::Executor {
                     step: "body_regions",
                     source: ExecError::InvalidRequest(format!(

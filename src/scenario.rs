@@ -1,0 +1,320 @@
+//! Running the paper's experiments (Section IV) on the simulated NAO: one
+//! scene, one method (the proposed whole-body primitives or the standard
+//! head pan-and-tilt set), one seed.
+//!
+//! The `scenario` example is a command line over [`run_scenario`]; the
+//! integration tests call it directly at a reduced resolution.
+//!
+//! Methods (Section IV-B): **proposed** plans TARGET views with the full
+//! primitive set and EXPLORATION views with the narrower exploration set;
+//! **standard** uses the head-only standard set for both behaviours.
+
+use crate::viz::{top_down_png, TopDownScene, VizError};
+use nbv_core::{
+    Behavior, Candidate, Event, GainEvaluator, GroundMaps, Planner, PlannerConfig, PlannerError,
+    PlannerObserver, RunReport,
+};
+use nbv_nao::sim_executor::{SimNaoConfig, SimulatedNao, WalkRecord};
+use nbv_nao::{NaoModel, NaoReachability, PrimitiveLibrary, PrimitiveSet};
+use nbv_sim::{Scene, World};
+use nbv_tsdf::{TsdfConfig, TsdfVolume};
+use nbv_views::{GainConfig, NbvViewGenerator, RayCastGain, ViewParams};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Which primitive sets the robot may use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Whole-body primitives (the paper's proposed method).
+    Proposed,
+    /// Head pan and tilt only (the paper's baseline).
+    Standard,
+}
+
+impl Method {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Proposed => "proposed",
+            Method::Standard => "standard",
+        }
+    }
+}
+
+/// Options of one run. Defaults are the paper's resolution: 1.1 cm voxels,
+/// 640 x 480 frames, gains on a 160 x 120 virtual image.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScenarioOptions {
+    /// The method.
+    pub method: Method,
+    /// Seed of every random draw (default 1).
+    pub seed: u64,
+    /// TSDF voxel edge `e_3D`, metres (default 0.011).
+    pub voxel_size: f64,
+    /// TSDF truncation in voxels (default 3).
+    pub truncation_voxels: f64,
+    /// Free space carved along pixels with no return, z-depth metres
+    /// (default 3.0: the simulated arena has no ceiling and no room walls, so
+    /// rays over the 40 cm walls return nothing; see `SimulatedNao`).
+    pub carve_no_return: Option<f64>,
+    /// Scale of the captured frames relative to 640 x 480 (default 1.0; CI uses 0.5).
+    pub capture_scale: f64,
+    /// Virtual image of the gain, pixels (default 160 x 120).
+    pub gain_size: (usize, usize),
+    /// Planner configuration (Table I defaults; `max_iterations` 12 here).
+    pub planner: PlannerConfig,
+    /// Simulated robot (defaults of [`SimNaoConfig`]; capture and noise are
+    /// taken from the scene's sensor and `capture_scale`).
+    pub robot: SimNaoConfig,
+}
+
+impl Default for ScenarioOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Proposed,
+            seed: 1,
+            voxel_size: 0.011,
+            truncation_voxels: 3.0,
+            carve_no_return: Some(3.0),
+            capture_scale: 1.0,
+            gain_size: (160, 120),
+            planner: PlannerConfig {
+                max_iterations: 12,
+                ..PlannerConfig::default()
+            },
+            robot: SimNaoConfig::default(),
+        }
+    }
+}
+
+/// Errors of a scenario run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The scene file.
+    #[error(transparent)]
+    Scene(#[from] nbv_sim::SimError),
+    /// The NAO model or primitive library.
+    #[error(transparent)]
+    Nao(#[from] nbv_nao::NaoError),
+    /// The map.
+    #[error(transparent)]
+    Tsdf(#[from] nbv_tsdf::TsdfError),
+    /// View generation or gains.
+    #[error(transparent)]
+    Views(#[from] nbv_views::ViewsError),
+    /// The planner.
+    #[error(transparent)]
+    Planner(#[from] PlannerError),
+    /// The simulated robot could not be set up.
+    #[error("simulated robot: {0}")]
+    Robot(#[from] nbv_core::ExecError),
+    /// Pictures.
+    #[error(transparent)]
+    Viz(#[from] VizError),
+    /// An option out of range.
+    #[error("invalid option: {0}")]
+    Option(String),
+}
+
+/// What the planner looked at in one iteration (kept for the pictures).
+#[derive(Debug, Clone)]
+pub struct IterationSnapshot {
+    /// M2D, MU, M2D^e and the frontier.
+    pub maps: GroundMaps,
+    /// The candidates after FilterPoses.
+    pub candidates: Vec<Candidate>,
+    /// The behaviour.
+    pub behavior: Behavior,
+}
+
+/// Records snapshots, then forwards every event to another observer.
+struct Recorder<'a> {
+    inner: &'a mut dyn PlannerObserver,
+    snapshots: Vec<IterationSnapshot>,
+    maps: Option<GroundMaps>,
+    behavior: Behavior,
+}
+
+impl PlannerObserver for Recorder<'_> {
+    fn on_event(&mut self, event: &Event<'_>) {
+        match event {
+            Event::IterationStart { behavior, .. } => self.behavior = *behavior,
+            Event::Generate2DMap { maps, .. } => self.maps = Some((*maps).clone()),
+            Event::EvaluatePoses { candidates, .. } => {
+                if let Some(maps) = self.maps.take() {
+                    self.snapshots.push(IterationSnapshot {
+                        maps,
+                        candidates: candidates.to_vec(),
+                        behavior: self.behavior,
+                    });
+                }
+            }
+            _ => {}
+        }
+        self.inner.on_event(event);
+    }
+}
+
+/// The result of one run.
+pub struct ScenarioRun {
+    /// The planner's report.
+    pub report: RunReport,
+    /// The final map.
+    pub map: TsdfVolume,
+    /// The walks the robot made, in order.
+    pub walks: Vec<WalkRecord>,
+    /// One snapshot per iteration that evaluated candidates.
+    pub snapshots: Vec<IterationSnapshot>,
+    /// Number of primitives the TARGET behaviour could use.
+    pub target_primitives: usize,
+    /// Number of primitives the EXPLORATION behaviour could use.
+    pub exploration_primitives: usize,
+}
+
+/// Loads a scene and builds its world.
+pub fn load_scene(path: &Path) -> Result<(Scene, Arc<World>), ScenarioError> {
+    let scene = Scene::from_file(path)?;
+    let world = Arc::new(World::new(&scene)?);
+    Ok((scene, world))
+}
+
+/// The NAO with its default camera mount and a freshly generated primitive
+/// library (Table I parameters).
+pub fn load_robot() -> Result<(Arc<NaoModel>, Arc<PrimitiveLibrary>), ScenarioError> {
+    let model = NaoModel::load()?;
+    let (library, _stats) =
+        PrimitiveLibrary::generate(&model, &nbv_nao::PrimitiveParams::default())?;
+    Ok((Arc::new(model), Arc::new(library)))
+}
+
+/// The paper's gain (eq. 10-11) on the virtual image of `options`.
+pub fn paper_gain(scene: &Scene, options: &ScenarioOptions) -> Result<RayCastGain, ScenarioError> {
+    Ok(RayCastGain::new(GainConfig {
+        width: options.gain_size.0,
+        height: options.gain_size.1,
+        sensor: scene.sensor.intrinsics,
+        ..GainConfig::default()
+    })?)
+}
+
+/// Runs Algorithm 1 on the simulated NAO in `scene` with the paper's gain.
+pub fn run_scenario(
+    scene: &Scene,
+    world: Arc<World>,
+    model: Arc<NaoModel>,
+    library: Arc<PrimitiveLibrary>,
+    options: &ScenarioOptions,
+    observer: &mut dyn PlannerObserver,
+) -> Result<ScenarioRun, ScenarioError> {
+    let gain = paper_gain(scene, options)?;
+    run_scenario_with(scene, world, model, library, options, gain, observer)
+}
+
+/// Runs Algorithm 1 on the simulated NAO in `scene` with any gain
+/// evaluator (see the `custom_gain` example).
+pub fn run_scenario_with<E: GainEvaluator<TsdfVolume>>(
+    scene: &Scene,
+    world: Arc<World>,
+    model: Arc<NaoModel>,
+    library: Arc<PrimitiveLibrary>,
+    options: &ScenarioOptions,
+    gain: E,
+    observer: &mut dyn PlannerObserver,
+) -> Result<ScenarioRun, ScenarioError> {
+    if !(options.capture_scale.is_finite()
+        && options.capture_scale > 0.0
+        && options.capture_scale <= 1.0)
+    {
+        return Err(ScenarioError::Option(format!(
+            "capture_scale must be in (0, 1], got {}",
+            options.capture_scale
+        )));
+    }
+    let map = TsdfVolume::new(TsdfConfig {
+        carve_no_return: options.carve_no_return,
+        ..TsdfConfig::with_bounds(scene.volume, options.voxel_size, options.truncation_voxels)
+    })?;
+    let (target_set, exploration_set) = match options.method {
+        Method::Proposed => (PrimitiveSet::Full, PrimitiveSet::Exploration),
+        Method::Standard => (PrimitiveSet::Standard, PrimitiveSet::Standard),
+    };
+    let target_views = library.views(target_set);
+    let exploration_views = library.views(exploration_set);
+    let (target_primitives, exploration_primitives) = (target_views.len(), exploration_views.len());
+    let generator = NbvViewGenerator::new(target_views, exploration_views, ViewParams::default())?;
+    let sensor = scene.sensor.intrinsics;
+    let w = ((sensor.width as f64 * options.capture_scale).round() as usize).max(1);
+    let h = ((sensor.height as f64 * options.capture_scale).round() as usize).max(1);
+    let robot_cfg = SimNaoConfig {
+        capture: sensor.scaled(w, h),
+        noise_coeff: scene.sensor.noise_coeff,
+        seed: options.seed ^ scene.sensor.seed.rotate_left(17),
+        ..options.robot.clone()
+    };
+    let reach = NaoReachability::new(model.clone(), library.clone())?;
+    let robot = SimulatedNao::new(model, library, reach, world, scene.start, robot_cfg)?;
+    let mut planner = Planner::new(
+        map,
+        generator,
+        gain,
+        robot,
+        scene.poi,
+        options.planner.clone(),
+    )?;
+    let mut rec = Recorder {
+        inner: observer,
+        snapshots: Vec::new(),
+        maps: None,
+        behavior: Behavior::Target,
+    };
+    let report = planner.run(&mut rec)?;
+    let snapshots = rec.snapshots;
+    let (map, _generator, _gain, robot) = planner.into_parts();
+    Ok(ScenarioRun {
+        report,
+        map,
+        walks: robot.walks().to_vec(),
+        snapshots,
+        target_primitives,
+        exploration_primitives,
+    })
+}
+
+/// Writes a top-down PNG per iteration into `dir` (`nbv_00.png`, ...): the
+/// planning maps, the candidates, the robot, the chosen feet pose and the
+/// footsteps walked. Returns the files written.
+pub fn write_pictures(
+    run: &ScenarioRun,
+    scene: &Scene,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ScenarioError> {
+    let mut walks = run.walks.iter();
+    let mut out = Vec::new();
+    for (k, (snap, rec)) in run.snapshots.iter().zip(&run.report.iterations).enumerate() {
+        // Every executed plan walked (even one that failed later), in order.
+        let walk = if rec.chosen.is_some() {
+            walks.next()
+        } else {
+            None
+        };
+        let steps = walk.map(|w| w.steps.clone()).unwrap_or_default();
+        let path = dir.join(format!("nbv_{k:02}.png"));
+        top_down_png(
+            &path,
+            &snap.maps,
+            &TopDownScene {
+                candidates: &snap.candidates,
+                chosen: rec.chosen.map(|c| c.candidate.feet),
+                robot: Some(rec.feet_before),
+                footsteps: &steps,
+                poi: Some(scene.poi),
+            },
+            4,
+        )?;
+        out.push(path);
+    }
+    Ok(out)
+}
