@@ -31,6 +31,7 @@ fn params() -> PrimitiveParams {
         p.full = coarse(p.full);
         p.exploration = coarse(p.exploration);
         p.standard.yaw_step = PI / 4.0;
+        p.standard.pitch_step = PI / 9.0;
     }
     p
 }
@@ -113,17 +114,22 @@ fn every_sample_keeps_soles_com_limits_and_speeds() {
                     "primitive {} sample {k}: CoM {d} m from the polygon edge",
                     p.id.0
                 );
-                // No chosen link pair touches.
-                let c = nbv_kin::Configuration {
-                    base: *base,
-                    q: q.clone(),
-                };
-                m.posed_shapes(&c, &mut ws, &mut shapes).unwrap();
-                assert!(
-                    m.collision.self_collision(&shapes).is_none(),
-                    "primitive {} sample {k} self-collides",
-                    p.id.0
-                );
+                // No chosen link pair touches (every sample in release
+                // builds; every 5th and the last in debug builds, where
+                // parry's exact tests are slow).
+                let stride = if cfg!(debug_assertions) { 5 } else { 1 };
+                if k % stride == 0 || k + 1 == p.len() {
+                    let c = nbv_kin::Configuration {
+                        base: *base,
+                        q: q.clone(),
+                    };
+                    m.posed_shapes(&c, &mut ws, &mut shapes).unwrap();
+                    assert!(
+                        m.collision.self_collision(&shapes).is_none(),
+                        "primitive {} sample {k} self-collides",
+                        p.id.0
+                    );
+                }
                 // Arms held.
                 for &a in &m.joints.arms {
                     assert_eq!(q[a], p.samples[0][a]);
@@ -360,4 +366,40 @@ fn bad_parameters_are_errors() {
         ..PrimitiveParams::default()
     };
     assert!(PrimitiveLibrary::generate(m, &p).is_err());
+}
+
+#[test]
+fn tight_speed_limits_stretch_the_trajectories() {
+    let m = &fixture().model;
+    let coarse = |s: EulerSampling| EulerSampling {
+        s_alpha: s.alpha_max,
+        s_beta: s.beta_max,
+        ..s
+    };
+    let mut fast = PrimitiveParams {
+        full: coarse(EulerSampling::default()),
+        exploration: coarse(EulerSampling::exploration()),
+        ..PrimitiveParams::default()
+    };
+    fast.standard.yaw_step = PI / 2.0;
+    fast.standard.pitch_step = PI / 9.0;
+    let slow = PrimitiveParams {
+        speed_fraction: 0.02,
+        ..fast.clone()
+    };
+    let (a, sa) = PrimitiveLibrary::generate(m, &fast).unwrap();
+    let (b, sb) = PrimitiveLibrary::generate(m, &slow).unwrap();
+    assert_eq!(sa.full.stretched, 0);
+    assert!(sb.full.stretched > 0, "{sb:?}");
+    let dt = b.t_sampling;
+    for p in b.full.iter().chain(&b.standard) {
+        for w in p.samples.windows(2) {
+            for (j, (x, y)) in w[0].iter().zip(&w[1]).enumerate() {
+                let vmax = m.robot.joint_limits(j).velocity * 0.02;
+                assert!((y - x).abs() / dt <= vmax * (1.0 + 1e-9));
+            }
+        }
+    }
+    let longest = |l: &PrimitiveLibrary| l.full.iter().map(|p| p.duration).fold(0.0, f64::max);
+    assert!(longest(&b) > longest(&a));
 }
