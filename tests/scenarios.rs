@@ -77,7 +77,6 @@ fn lateral_shift(library: &PrimitiveLibrary, model: &NaoModel, id: nbv::core::Pr
 }
 
 #[test]
-#[ignore = "does not hold yet: see issue 8's closing note"]
 fn scenario1_proposed_beats_standard_and_peers_around_the_panel() {
     let proposed = run("scenario1.toml", Method::Proposed);
     let standard = run("scenario1.toml", Method::Standard);
@@ -119,7 +118,6 @@ fn scenario1_proposed_beats_standard_and_peers_around_the_panel() {
 }
 
 #[test]
-#[ignore = "does not hold yet: see issue 8's closing note"]
 fn scenario2_proposed_beats_standard() {
     let proposed = run("scenario2.toml", Method::Proposed);
     let standard = run("scenario2.toml", Method::Standard);
