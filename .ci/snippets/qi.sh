@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# qi client tests: a Python venv with libqi (PyPI `qi` 3.1.5, the library
-# NAOqi runs on) for the fake NAOqi of nbv-nao/tests/fake_naoqi.
+# Set-up for the qi client tests: a Python venv with libqi (PyPI `qi` 3.1.5,
+# the library NAOqi runs on) for the fake NAOqi of nbv-nao/tests/fake_naoqi.
 # Idempotent; run from the repo root. Afterwards `cargo test -p nbv-nao`
 # runs the qi integration tests against it (NBV_REQUIRE_QI=1 makes a missing
 # venv a test failure instead of a skip).
@@ -13,5 +13,3 @@ if ! "$VENV/bin/python" -c "import qi, sys; sys.exit(qi.__version__ != '$QI_VERS
     "$VENV/bin/pip" install --quiet --disable-pip-version-check "qi==$QI_VERSION"
 fi
 "$VENV/bin/python" -c "import qi; print('libqi python', qi.__version__)"
-export NBV_REQUIRE_QI=1
-cargo test -p nbv-nao --release --test qi_values --test qi_calls --test qi_decode_fuzz --test qi_executor

@@ -1,7 +1,7 @@
 //! Footstep planning on the 2D map (PlanWalkTo, Section III-E).
 //!
 //! The paper walks the robot to a candidate feet pose `p_i` only when the
-//! footstep planner of Garimort and Hornung (its reference [15]) finds a
+//! footstep planner of Garimort and Hornung (its reference \[15\]) finds a
 //! collision-free sequence of footsteps in the enlarged occupancy map M2D^e.
 //! This module is that planner, generic over a biped's step set:
 //!
