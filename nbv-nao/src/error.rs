@@ -46,7 +46,7 @@ pub enum NaoError {
     /// The library file is not valid JSON for a primitive library.
     #[error("primitive library {path} is not valid: {source}")]
     Json {
-        /// The file, or "<string>".
+        /// The file, or `"<string>"`.
         path: String,
         /// The parser's error (with line and column).
         source: serde_json::Error,
