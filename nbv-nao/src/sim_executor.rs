@@ -298,9 +298,18 @@ impl SimulatedNao {
             min_range: 0.0,
             ..self.config.capture
         };
+        // The sensor's own housing encloses the optical frame: it is never in
+        // its own image, so it is left out of the rendered body.
+        let camera_link = self.model.links.camera;
+        let visible: Vec<nbv_sim::PosedShape> = self
+            .kin_shapes
+            .iter()
+            .filter(|s| s.link != camera_link)
+            .map(|s| (s.pose, s.shape.clone()))
+            .collect();
         let (mut image, mask) = self
             .world
-            .render_depth(&cam, &render, &self.sim_shapes, noise)
+            .render_depth(&cam, &render, &visible, noise)
             .map_err(exec_err)?;
         // Pixels that see the robot are marked "too close" (a depth below
         // min_range, which the map ignores), not "no return": a no-return
