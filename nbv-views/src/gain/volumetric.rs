@@ -342,6 +342,27 @@ fn behind<M: VolumeMap + ?Sized>(
     });
 }
 
+/// The surface a rear-side gain looks behind: the distance to the first
+/// occupied voxel along `ray`, within `max_range` and, in TARGET, before the
+/// ray leaves the POI sphere; `None` when there is none.
+fn rear_surface<M: VolumeMap + ?Sized>(
+    map: &M,
+    ray: &Ray,
+    poi: &Poi,
+    behavior: Behavior,
+    max_range: f64,
+) -> Option<f64> {
+    let limit = match behavior {
+        Behavior::Exploration => max_range,
+        Behavior::Target => match sphere_interval(ray, poi) {
+            Some((_, b)) if b > 0.0 => b.min(max_range),
+            _ => return None,
+        },
+    };
+    let hit = map.cast(ray, limit, &StopRule::Occupied);
+    (hit.stop == RayStop::Occupied).then_some(hit.distance)
+}
+
 impl RayKernel for RearSideVoxelGain {
     fn ray<M: VolumeMap + ?Sized>(
         &self,
@@ -351,19 +372,11 @@ impl RayKernel for RearSideVoxelGain {
         behavior: Behavior,
         max_range: f64,
     ) -> f64 {
-        let limit = match behavior {
-            Behavior::Exploration => max_range,
-            Behavior::Target => match sphere_interval(ray, poi) {
-                Some((_, b)) if b > 0.0 => b.min(max_range),
-                _ => return 0.0,
-            },
-        };
-        let hit = map.cast(ray, limit, &StopRule::Occupied);
-        if hit.stop != RayStop::Occupied {
+        let Some(hit_distance) = rear_surface(map, ray, poi, behavior, max_range) else {
             return 0.0;
-        }
+        };
         let mut score = 0.0;
-        behind(map, ray, hit.distance, self.params.max_depth, |t, s| {
+        behind(map, ray, hit_distance, self.params.max_depth, |t, s| {
             let inside = behavior == Behavior::Exploration || poi.contains(&ray.at(t));
             if s == VoxelState::Unknown && inside {
                 score = 1.0;
@@ -395,19 +408,11 @@ impl RayKernel for RearSideEntropyGain {
         behavior: Behavior,
         max_range: f64,
     ) -> f64 {
-        let limit = match behavior {
-            Behavior::Exploration => max_range,
-            Behavior::Target => match sphere_interval(ray, poi) {
-                Some((_, b)) if b > 0.0 => b.min(max_range),
-                _ => return 0.0,
-            },
-        };
-        let hit = map.cast(ray, limit, &StopRule::Occupied);
-        if hit.stop != RayStop::Occupied {
+        let Some(hit_distance) = rear_surface(map, ray, poi, behavior, max_range) else {
             return 0.0;
-        }
+        };
         let mut bits = 0.0;
-        behind(map, ray, hit.distance, self.params.max_depth, |t, s| {
+        behind(map, ray, hit_distance, self.params.max_depth, |t, s| {
             if s != VoxelState::Unknown {
                 return false;
             }
