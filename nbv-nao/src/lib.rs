@@ -31,6 +31,7 @@ pub mod model;
 pub mod qi;
 pub mod reach;
 pub mod sim_executor;
+pub mod sweep;
 pub mod urdf;
 
 pub use error::NaoError;
@@ -40,4 +41,5 @@ pub use head_limits::head_pitch_limits;
 pub use library::{MovementPrimitive, PrimitiveLibrary, PrimitiveSet, LIBRARY_VERSION};
 pub use model::{NaoJoints, NaoLinks, NaoModel};
 pub use reach::{NaoPlan, NaoReachability};
+pub use sweep::HeadSweep;
 pub use urdf::{nao_urdf, CameraMount};

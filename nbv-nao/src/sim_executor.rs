@@ -31,12 +31,13 @@
 //! Robot time is accounted so that the report has Table II's WalkTo and
 //! ExecuteMovPrimitive + Observation rows: a step takes
 //! [`SimNaoConfig::step_duration`], a primitive its duration, a head sweep
-//! its angular travel over [`SimNaoConfig::head_speed`] plus one frame
+//! its angular travel over [`HeadSweep::head_speed`] plus one frame
 //! period per captured frame.
 
 use crate::library::{MovementPrimitive, PrimitiveLibrary};
 use crate::model::NaoModel;
 use crate::reach::{NaoPlan, NaoReachability};
+use crate::sweep::HeadSweep;
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector3};
 use nbv_core::{
     CameraIntrinsics, Candidate, DepthFrame, ExecError, ExecutionReport, FeetPose, FreeRegion,
@@ -67,16 +68,8 @@ pub struct SimNaoConfig {
     pub placement_noise: f64,
     /// Standard deviation of the heading noise per footstep, rad (default 0).
     pub heading_noise: f64,
-    /// HeadYaw values of the initial scan, rad (default -2.0 to 2.0 in 0.25 steps).
-    pub scan_yaws: Vec<f64>,
-    /// HeadPitch values of the initial scan, rad, positive down (default -0.6,
-    /// -0.15, 0.25, 0.5: up far enough that the space above the robot up to
-    /// `z_max` is seen, down far enough that the floor next to the feet is).
-    pub scan_pitches: Vec<f64>,
-    /// HeadPitch offsets of the observation sweep, rad (default -0.3 to 0.3 in 0.15 steps).
-    pub observe_pitch_offsets: Vec<f64>,
-    /// Head speed of the sweeps, rad/s (default 0.3).
-    pub head_speed: f64,
+    /// InitialScan and Observation head angles and speed (defaults of [`HeadSweep`]).
+    pub sweep: HeadSweep,
     /// Time per captured frame, seconds (default 0.5: the robot pauses for KinFu).
     pub frame_period: f64,
     /// Standard deviation of the sensor-pose noise handed to the map, metres
@@ -100,10 +93,7 @@ impl Default for SimNaoConfig {
             step_duration: 1.0,
             placement_noise: 0.0,
             heading_noise: 0.0,
-            scan_yaws: (0..17).map(|k| -2.0 + 0.25 * k as f64).collect(),
-            scan_pitches: vec![-0.6, -0.15, 0.25, 0.5],
-            observe_pitch_offsets: vec![-0.3, -0.15, 0.0, 0.15, 0.3],
-            head_speed: 0.3,
+            sweep: HeadSweep::default(),
             frame_period: 0.5,
             pose_noise: 0.0,
             body_radius: 0.2,
@@ -195,10 +185,10 @@ impl SimulatedNao {
                 )));
             }
         }
-        if !config.head_speed.is_finite() || config.head_speed <= 0.0 {
+        if !config.sweep.head_speed.is_finite() || config.sweep.head_speed <= 0.0 {
             return Err(ExecError::InvalidRequest(format!(
                 "head_speed must be > 0, got {}",
-                config.head_speed
+                config.sweep.head_speed
             )));
         }
         let rng = StdRng::seed_from_u64(config.seed);
@@ -428,8 +418,8 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
         let t0 = self.clock;
         let standing = self.model.standing();
         let (hy, hp) = (self.model.joints.head_yaw, self.model.joints.head_pitch);
-        let yaws = self.config.scan_yaws.clone();
-        let pitches = self.config.scan_pitches.clone();
+        let yaws = self.config.sweep.scan_yaws.clone();
+        let pitches = self.config.sweep.scan_pitches.clone();
         let mut last = (0.0, 0.0);
         for (k, &pitch) in pitches.iter().enumerate() {
             // Serpentine: sweep left-to-right, then right-to-left.
@@ -443,8 +433,8 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
                 q[hy] = yaw;
                 let (lo, hi) = crate::head_pitch_limits(yaw);
                 q[hp] = pitch.clamp(lo, hi);
-                self.clock +=
-                    ((yaw - last.0).abs().max((q[hp] - last.1).abs())) / self.config.head_speed;
+                self.clock += ((yaw - last.0).abs().max((q[hp] - last.1).abs()))
+                    / self.config.sweep.head_speed;
                 last = (yaw, q[hp]);
                 let c = Self::world_config(&self.feet, &standing.base, &q);
                 self.capture(&c, sink)?;
@@ -503,18 +493,18 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
         let (lo, hi) = crate::head_pitch_limits(config.q[hy]);
         let p0 = config.q[hp];
         let mut last = p0;
-        let offsets = self.config.observe_pitch_offsets.clone();
+        let offsets = self.config.sweep.observe_pitch_offsets.clone();
         for off in offsets {
             let mut c = config.clone();
             c.q[hp] = (p0 + off).clamp(lo, hi);
-            self.clock += (c.q[hp] - last).abs() / self.config.head_speed;
+            self.clock += (c.q[hp] - last).abs() / self.config.sweep.head_speed;
             last = c.q[hp];
             self.pose_body(&c)?;
             self.check_contact("observation sweep")?;
             self.capture(&c, sink)?;
         }
         // Back to the primitive's final head pitch, then back to standing.
-        self.clock += (last - p0).abs() / self.config.head_speed + back;
+        self.clock += (last - p0).abs() / self.config.sweep.head_speed + back;
         Ok(self.clock - t0)
     }
 

@@ -10,7 +10,7 @@ use nbv_core::{CameraIntrinsics, FeetPose, Localizer, MotionExecutor};
 use nbv_kin::footstep::{Footstep, FootstepPlan, Leg};
 use nbv_nao::qi::{ClientConfig, NaoqiConfig, NaoqiExecutor, Session, TumDepthPlayback, Value};
 use nbv_nao::reach::NaoPlan;
-use nbv_nao::{EulerSampling, NaoModel, PrimitiveLibrary, PrimitiveParams};
+use nbv_nao::{EulerSampling, HeadSweep, NaoModel, PrimitiveLibrary, PrimitiveParams};
 use serde_json::Value as Json;
 use std::path::Path;
 use std::sync::Arc;
@@ -124,9 +124,12 @@ fn walk_primitive_observation_sequence() {
 
     let start = FeetPose::new(1.0, 2.0, 0.5);
     let config = NaoqiConfig {
-        scan_yaws: vec![-0.5, 0.5],
-        scan_pitches: vec![0.1],
-        observe_pitch_offsets: vec![-0.1, 0.1],
+        sweep: HeadSweep {
+            scan_yaws: vec![-0.5, 0.5],
+            scan_pitches: vec![0.1],
+            observe_pitch_offsets: vec![-0.1, 0.1],
+            ..HeadSweep::default()
+        },
         ..NaoqiConfig::default()
     };
     let mut exec =

@@ -33,6 +33,7 @@ use crate::library::{MovementPrimitive, PrimitiveLibrary};
 use crate::model::NaoModel;
 use crate::qi::{QiError, ServiceProxy, Session, Value};
 use crate::reach::{NaoPlan, NaoReachability};
+use crate::sweep::HeadSweep;
 use nalgebra::{Isometry3, Point2, Vector3};
 use nbv_core::geom::wrap_angle;
 use nbv_core::{
@@ -187,14 +188,8 @@ pub struct NaoqiConfig {
     pub motion_timeout_margin: f64,
     /// How plans are walked (default [`WalkMode::FootSteps`]).
     pub walk: WalkMode,
-    /// HeadYaw values of the initial scan, rad (default -2.0 to 2.0 in 0.25 steps).
-    pub scan_yaws: Vec<f64>,
-    /// HeadPitch values of the initial scan, rad (default -0.6, -0.15, 0.25, 0.5).
-    pub scan_pitches: Vec<f64>,
-    /// HeadPitch offsets of the observation sweep, rad (default -0.3 to 0.3 in 0.15 steps).
-    pub observe_pitch_offsets: Vec<f64>,
-    /// Head speed of the sweeps, rad/s (default 0.3).
-    pub head_speed: f64,
+    /// InitialScan and Observation head angles and speed (defaults of [`HeadSweep`]).
+    pub sweep: HeadSweep,
     /// Radius of the cylinder around the feet that counts as free in the
     /// planning maps, metres (default 0.35, as the simulated NAO).
     pub body_radius: f64,
@@ -207,10 +202,7 @@ impl Default for NaoqiConfig {
             step_duration: 1.0,
             motion_timeout_margin: 30.0,
             walk: WalkMode::FootSteps,
-            scan_yaws: (0..17).map(|k| -2.0 + 0.25 * k as f64).collect(),
-            scan_pitches: vec![-0.6, -0.15, 0.25, 0.5],
-            observe_pitch_offsets: vec![-0.3, -0.15, 0.0, 0.15, 0.3],
-            head_speed: 0.3,
+            sweep: HeadSweep::default(),
             body_radius: 0.35,
         }
     }
@@ -499,10 +491,10 @@ impl<D: DepthSource> NaoqiExecutor<D> {
         Ok(duration)
     }
 
-    /// Moves the head to (yaw, pitch) at `head_speed`.
+    /// Moves the head to (yaw, pitch) at the sweep's `head_speed`.
     fn head_to(&mut self, from: (f64, f64), yaw: f64, pitch: f64) -> Result<(), ExecError> {
-        let t =
-            ((yaw - from.0).abs().max((pitch - from.1).abs()) / self.config.head_speed).max(0.05);
+        let t = ((yaw - from.0).abs().max((pitch - from.1).abs()) / self.config.sweep.head_speed)
+            .max(0.05);
         self.interpolate(
             &["HeadYaw", "HeadPitch"],
             vec![vec![yaw], vec![pitch]],
@@ -639,8 +631,8 @@ impl<M: VolumeMap + ?Sized, D: DepthSource> MotionExecutor<M> for NaoqiExecutor<
         let standing = self.model.standing();
         let (hy, hp) = (self.model.joints.head_yaw, self.model.joints.head_pitch);
         let (yaws, pitches) = (
-            self.config.scan_yaws.clone(),
-            self.config.scan_pitches.clone(),
+            self.config.sweep.scan_yaws.clone(),
+            self.config.sweep.scan_pitches.clone(),
         );
         let mut last = (0.0, 0.0);
         for (k, &pitch) in pitches.iter().enumerate() {
@@ -727,7 +719,7 @@ impl<M: VolumeMap + ?Sized, D: DepthSource> MotionExecutor<M> for NaoqiExecutor<
         let p0 = q_end[hp];
         let (lo, hi) = crate::head_pitch_limits(yaw);
         let mut last = (yaw, p0);
-        for off in self.config.observe_pitch_offsets.clone() {
+        for off in self.config.sweep.observe_pitch_offsets.clone() {
             let p = (p0 + off).clamp(lo, hi);
             self.head_to(last, yaw, p)?;
             last = (yaw, p);
