@@ -6,7 +6,7 @@
 #[path = "fake_naoqi/mod.rs"]
 mod fake;
 
-use nbv_core::{CameraIntrinsics, FeetPose, Localizer, MotionExecutor};
+use nbv_core::{CameraIntrinsics, ExecError, FeetPose, FreeRegion, Localizer, MotionExecutor};
 use nbv_kin::footstep::{Footstep, FootstepPlan, Leg};
 use nbv_nao::qi::{ClientConfig, NaoqiConfig, NaoqiExecutor, Session, TumDepthPlayback, Value};
 use nbv_nao::reach::NaoPlan;
@@ -36,8 +36,8 @@ fn write_depth_png(path: &Path, w: u32, h: u32, value: u16) {
     wr.write_image_data(&data).unwrap();
 }
 
-fn tum_dir(intr: &CameraIntrinsics) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("nbv-qi-tum-{}", std::process::id()));
+fn tum_dir(intr: &CameraIntrinsics, tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("nbv-qi-tum-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("depth")).unwrap();
     write_depth_png(
         &dir.join("depth/1.png"),
@@ -114,7 +114,7 @@ fn walk_primitive_observation_sequence() {
     let model = Arc::new(NaoModel::load().unwrap());
     let lib = Arc::new(library(&model));
     let intr = CameraIntrinsics::xtion().scaled(8, 6);
-    let depth = TumDepthPlayback::open(tum_dir(&intr), intr).unwrap();
+    let depth = TumDepthPlayback::open(tum_dir(&intr, "sequence"), intr).unwrap();
     assert_eq!(depth.len(), 2);
     session
         .service("FakeNaoqi")
@@ -124,6 +124,7 @@ fn walk_primitive_observation_sequence() {
 
     let start = FeetPose::new(1.0, 2.0, 0.5);
     let config = NaoqiConfig {
+        blind_radius: 0.55,
         sweep: HeadSweep {
             scan_yaws: vec![-0.5, 0.5],
             scan_pitches: vec![0.1],
@@ -140,6 +141,24 @@ fn walk_primitive_observation_sequence() {
             && (feet0.y - 2.0).abs() < 1e-6
             && (feet0.theta - 0.5).abs() < 1e-6
     );
+    // the body and blind cylinders sit on the odometry feet pose
+    let cylinder = |regions: Vec<FreeRegion>| match regions.as_slice() {
+        [FreeRegion::Cylinder {
+            center,
+            radius,
+            z_min,
+            z_max,
+        }] => (center.x, center.y, *radius, *z_min, *z_max),
+        other => panic!("expected one cylinder, got {other:?}"),
+    };
+    let (bx, by, br, bz0, bz1) = cylinder(MotionExecutor::<Map>::blind_regions(&exec));
+    assert!(
+        (bx - 1.0).abs() < 1e-6 && (by - 2.0).abs() < 1e-6,
+        "{bx} {by}"
+    );
+    assert_eq!((br, bz0, bz1), (0.55, -1.0, 3.0));
+    let (_, _, body_r, _, _) = cylinder(MotionExecutor::<Map>::body_regions(&exec));
+    assert_eq!(body_r, NaoqiConfig::default().body_radius);
 
     // initial scan: two head stops, one frame each, from the playback
     let mut frames = Vec::new();
@@ -196,6 +215,11 @@ fn walk_primitive_observation_sequence() {
             && (feet.y - goal.y).abs() < 1e-5
             && (feet.theta - goal.theta).abs() < 1e-5,
         "odometry {feet:?} vs goal {goal:?}"
+    );
+    let (bx, by, ..) = cylinder(MotionExecutor::<Map>::blind_regions(&exec));
+    assert!(
+        (bx - goal.x).abs() < 1e-5 && (by - goal.y).abs() < 1e-5,
+        "blind region at ({bx}, {by}) after walking to {goal:?}"
     );
 
     // observation: two frames at the primitive's final posture
@@ -346,6 +370,35 @@ fn walk_primitive_observation_sequence() {
     for (a, b) in q.iter().zip(&prim.samples[0]) {
         assert!((a - b).abs() < 1e-6);
     }
+}
+
+#[test]
+fn bad_config_is_rejected_before_any_call() {
+    let Some(f) = fake::FakeNaoqi::start("bad_config_is_rejected_before_any_call") else {
+        return;
+    };
+    let session = Session::connect(&f.url, ClientConfig::default()).unwrap();
+    session
+        .service("FakeNaoqi")
+        .unwrap()
+        .call("reset", &[])
+        .unwrap();
+    let model = Arc::new(NaoModel::load().unwrap());
+    let lib = Arc::new(library(&model));
+    let intr = CameraIntrinsics::xtion().scaled(8, 6);
+    let depth = TumDepthPlayback::open(tum_dir(&intr, "bad-config"), intr).unwrap();
+    let config = NaoqiConfig {
+        blind_radius: -0.6,
+        ..NaoqiConfig::default()
+    };
+    let err = NaoqiExecutor::new(&session, model, lib, depth, config, FeetPose::default())
+        .err()
+        .expect("a negative blind radius is refused");
+    assert!(
+        matches!(&err, ExecError::InvalidRequest(m) if m.contains("blind_radius")),
+        "{err:?}"
+    );
+    assert!(calls(&session).is_empty(), "{:?}", calls(&session));
 }
 
 #[test]

@@ -190,9 +190,17 @@ pub struct NaoqiConfig {
     pub walk: WalkMode,
     /// InitialScan and Observation head angles and speed (defaults of [`HeadSweep`]).
     pub sweep: HeadSweep,
-    /// Radius of the cylinder around the feet that counts as free in the
-    /// planning maps, metres (default 0.35, as the simulated NAO).
+    /// Radius of the vertical cylinder around the feet that counts as free
+    /// in the planning maps (the robot's own body), metres (default 0.2, as
+    /// [`SimNaoConfig::body_radius`](crate::sim_executor::SimNaoConfig::body_radius)).
     pub body_radius: f64,
+    /// Radius of the cylinder around the feet where unknown space counts as
+    /// free while observed obstacles still count: the ring next to the feet
+    /// that the robot's own body hides from its head camera, metres (default
+    /// 0.6, as [`SimNaoConfig::blind_radius`](crate::sim_executor::SimNaoConfig::blind_radius)).
+    /// Without it the ground the robot stands on stays unknown and every
+    /// walk from the start pose is blocked.
+    pub blind_radius: f64,
 }
 
 impl Default for NaoqiConfig {
@@ -203,8 +211,55 @@ impl Default for NaoqiConfig {
             motion_timeout_margin: 30.0,
             walk: WalkMode::FootSteps,
             sweep: HeadSweep::default(),
-            body_radius: 0.35,
+            body_radius: 0.2,
+            blind_radius: 0.6,
         }
+    }
+}
+
+impl NaoqiConfig {
+    /// Checks every field: speeds and durations finite and > 0 (the posture
+    /// speed at most 1), margins and radii finite and >= 0, head angles
+    /// finite. [`NaoqiExecutor::new`] calls it before talking to the robot.
+    pub fn validate(&self) -> Result<(), ExecError> {
+        let bad = |what: &str, v: f64, want: &str| {
+            Err(ExecError::InvalidRequest(format!(
+                "NaoqiConfig::{what} must be {want}, got {v}"
+            )))
+        };
+        if !(self.posture_speed.is_finite()
+            && self.posture_speed > 0.0
+            && self.posture_speed <= 1.0)
+        {
+            return bad("posture_speed", self.posture_speed, "in (0, 1]");
+        }
+        for (what, v) in [
+            ("step_duration", self.step_duration),
+            ("sweep.head_speed", self.sweep.head_speed),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(what, v, "finite and > 0");
+            }
+        }
+        for (what, v) in [
+            ("motion_timeout_margin", self.motion_timeout_margin),
+            ("body_radius", self.body_radius),
+            ("blind_radius", self.blind_radius),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(what, v, "finite and >= 0");
+            }
+        }
+        let angles = self
+            .sweep
+            .scan_yaws
+            .iter()
+            .chain(&self.sweep.scan_pitches)
+            .chain(&self.sweep.observe_pitch_offsets);
+        if let Some(a) = angles.copied().find(|a| !a.is_finite()) {
+            return bad("sweep angles", a, "finite");
+        }
+        Ok(())
     }
 }
 
@@ -407,6 +462,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
         config: NaoqiConfig,
         start: FeetPose,
     ) -> Result<Self, ExecError> {
+        config.validate()?;
         let reach =
             NaoReachability::new(model.clone(), library.clone()).map_err(ExecError::from)?;
         let motion = Arc::new(session.service("ALMotion").map_err(exec_err)?);
@@ -740,11 +796,28 @@ impl<M: VolumeMap + ?Sized, D: DepthSource> MotionExecutor<M> for NaoqiExecutor<
         self.odometry.feet()
     }
 
+    /// The body cylinder ([`NaoqiConfig::body_radius`]) at the odometry feet
+    /// pose; none when the odometry cannot be read (the planner then sees
+    /// the map as it is, and the next call to the robot reports the error).
     fn body_regions(&self) -> Vec<FreeRegion> {
+        self.feet_cylinder(self.config.body_radius)
+    }
+
+    /// The blind cylinder ([`NaoqiConfig::blind_radius`]) at the odometry
+    /// feet pose, as the simulated NAO's; none when the odometry cannot be read.
+    fn blind_regions(&self) -> Vec<FreeRegion> {
+        self.feet_cylinder(self.config.blind_radius)
+    }
+}
+
+impl<D: DepthSource> NaoqiExecutor<D> {
+    /// A vertical cylinder of `radius` around the feet now (from -1 m to 3 m,
+    /// as the simulated NAO's); empty when the odometry cannot be read.
+    fn feet_cylinder(&self, radius: f64) -> Vec<FreeRegion> {
         match self.odometry.feet() {
             Ok(f) => vec![FreeRegion::Cylinder {
                 center: Point2::new(f.x, f.y),
-                radius: self.config.body_radius,
+                radius,
                 z_min: -1.0,
                 z_max: 3.0,
             }],
@@ -769,5 +842,63 @@ mod tests {
                 && (r.y - b.y).abs() < 1e-12
                 && (r.theta - b.theta).abs() < 1e-12
         );
+    }
+
+    #[test]
+    fn config_defaults_match_the_simulated_nao() {
+        let q = NaoqiConfig::default();
+        let s = crate::sim_executor::SimNaoConfig::default();
+        assert_eq!(q.blind_radius, s.blind_radius);
+        assert_eq!(q.blind_radius, 0.6);
+        assert_eq!(q.body_radius, s.body_radius);
+        assert_eq!(q.sweep, s.sweep);
+        q.validate().unwrap();
+    }
+
+    #[test]
+    fn config_validation_names_the_bad_field() {
+        let cases: Vec<(NaoqiConfig, &str)> = vec![
+            (
+                NaoqiConfig {
+                    blind_radius: -0.1,
+                    ..NaoqiConfig::default()
+                },
+                "blind_radius",
+            ),
+            (
+                NaoqiConfig {
+                    blind_radius: f64::NAN,
+                    ..NaoqiConfig::default()
+                },
+                "blind_radius",
+            ),
+            (
+                NaoqiConfig {
+                    body_radius: f64::INFINITY,
+                    ..NaoqiConfig::default()
+                },
+                "body_radius",
+            ),
+            (
+                NaoqiConfig {
+                    posture_speed: 1.5,
+                    ..NaoqiConfig::default()
+                },
+                "posture_speed",
+            ),
+            (
+                NaoqiConfig {
+                    step_duration: 0.0,
+                    ..NaoqiConfig::default()
+                },
+                "step_duration",
+            ),
+        ];
+        for (c, field) in cases {
+            match c.validate() {
+                Err(ExecError::InvalidRequest(m)) => assert!(m.contains(field), "{m}"),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
     }
 }
