@@ -392,8 +392,7 @@ fn bad_config_is_rejected_before_any_call() {
         ..NaoqiConfig::default()
     };
     let err = NaoqiExecutor::new(&session, model, lib, depth, config, FeetPose::default())
-        .err()
-        .expect("a negative blind radius is refused");
+        .expect_err("a negative blind radius is refused");
     assert!(
         matches!(&err, ExecError::InvalidRequest(m) if m.contains("blind_radius")),
         "{err:?}"

@@ -9,7 +9,7 @@ use super::message::{
 };
 use super::meta::{encode_args, meta_object_signature, MetaMethod, MetaObject};
 use super::signature::Signature;
-use super::transport::{self, Endpoint};
+use super::transport::{self, Endpoint, TlsOptions, TlsVerification};
 use super::value::Value;
 use std::collections::HashMap;
 use std::io::Write;
@@ -48,13 +48,24 @@ pub struct ClientConfig {
     /// connection drops is never retried: it fails with
     /// [`QiError::Disconnected`].
     pub auto_reconnect: bool,
-    /// `auth_user` for NAOqi 2.9 (default none).
+    /// `auth_user` sent in the capability map of the authentication
+    /// handshake, for NAOqi 2.9 (default none: NAOqi 2.8 and older need no
+    /// credentials).
     pub user: Option<String>,
-    /// `auth_token` for NAOqi 2.9 (default none).
+    /// `auth_token` sent with `auth_user` (NAOqi 2.9: the robot's password)
+    /// (default none).
     pub token: Option<String>,
-    /// With `tcps://`: accept any server certificate (NAOqi 2.9 robots use
-    /// self-signed ones). Default true.
-    pub tls_accept_any_certificate: bool,
+    /// With `tcps://` (feature `tls`): how the server certificate is checked
+    /// (default [`TlsVerification::WebPkiRoots`]; a NAO's self-signed
+    /// certificate needs [`TlsVerification::TrustPem`] or
+    /// [`TlsVerification::AcceptAny`]).
+    #[serde(default)]
+    pub tls: TlsVerification,
+    /// With `tcps://`: the name the certificate must carry, when it is not
+    /// the URL's host (a robot reached by IP address whose certificate names
+    /// `nao.local`) (default none: the URL's host).
+    #[serde(default)]
+    pub tls_server_name: Option<String>,
 }
 
 impl Default for ClientConfig {
@@ -66,7 +77,8 @@ impl Default for ClientConfig {
             auto_reconnect: true,
             user: None,
             token: None,
-            tls_accept_any_certificate: true,
+            tls: TlsVerification::WebPkiRoots,
+            tls_server_name: None,
         }
     }
 }
@@ -115,7 +127,10 @@ impl Connection {
         let streams = transport::open(
             &ep,
             secs(config.connect_timeout_s),
-            config.tls_accept_any_certificate,
+            TlsOptions {
+                verification: &config.tls,
+                server_name: config.tls_server_name.as_deref(),
+            },
         )?;
         let pending: Pending = Arc::default();
         let alive = Arc::new(AtomicBool::new(true));

@@ -30,8 +30,29 @@
 //! ```
 //!
 //! Blocking std::net sockets with one reader thread per connection; no
-//! async runtime. TLS (NAOqi 2.9, `tcps://HOST:9503`, `auth_user` /
-//! `auth_token`) is behind the cargo feature `tls`.
+//! async runtime. TLS (NAOqi 2.9, `tcps://HOST:9503`) is behind the cargo
+//! feature `tls` (rustls with the *ring* provider); the certificate check is
+//! [`ClientConfig::tls`] ([`TlsVerification`]: Mozilla's roots by default, a
+//! trusted PEM file, or any certificate), the credentials
+//! [`ClientConfig::user`] / [`ClientConfig::token`] go into the capability
+//! map of the authentication handshake as `auth_user` / `auth_token`.
+//! Without the feature a `tcps://` URL is [`QiError::Tls`].
+//!
+//! ```no_run
+//! # #[cfg(feature = "tls")]
+//! # fn main() -> Result<(), nbv_nao::qi::QiError> {
+//! use nbv_nao::qi::{ClientConfig, Session, TlsVerification};
+//! let config = ClientConfig {
+//!     user: Some("nao".into()),
+//!     token: Some("the robot's password".into()),
+//!     tls: TlsVerification::TrustPem("nao-cert.pem".into()),
+//!     ..ClientConfig::default()
+//! };
+//! let session = Session::connect("tcps://192.168.1.12:9503", config)?;
+//! # let _ = session; Ok(()) }
+//! # #[cfg(not(feature = "tls"))]
+//! # fn main() {}
+//! ```
 
 pub mod client;
 pub mod error;
@@ -40,6 +61,8 @@ pub mod json;
 pub mod message;
 pub mod meta;
 pub mod signature;
+#[cfg(feature = "tls")]
+mod tls;
 pub mod transport;
 pub mod value;
 
@@ -52,5 +75,5 @@ pub use json::{json_to_value, value_to_json};
 pub use message::{Header, Message, MessageType};
 pub use meta::{MetaMethod, MetaObject};
 pub use signature::Signature;
-pub use transport::Endpoint;
+pub use transport::{Endpoint, TlsVerification};
 pub use value::{ObjectRef, Reader, Value};

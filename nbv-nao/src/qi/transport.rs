@@ -3,7 +3,41 @@
 use super::error::QiError;
 use std::io::{Read, Write};
 use std::net::{Shutdown, TcpStream, ToSocketAddrs};
+use std::path::PathBuf;
 use std::time::Duration;
+
+/// How the certificate of a `tcps://` server is checked (feature `tls`).
+///
+/// NAOqi 2.9 robots serve a self-signed certificate, which the default
+/// refuses: save the robot's certificate once (`openssl s_client -connect
+/// NAO:9503 -showcerts`, the first `BEGIN CERTIFICATE` block) and trust it
+/// with [`TlsVerification::TrustPem`], or give up authenticating the robot
+/// with [`TlsVerification::AcceptAny`].
+#[derive(Debug, Clone, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TlsVerification {
+    /// The certificate chain must lead to one of Mozilla's root CAs
+    /// (webpki-roots) and name the host (default).
+    #[default]
+    WebPkiRoots,
+    /// Trust the certificates of this PEM file: a server certificate equal
+    /// to one of them is accepted as it is (a pinned self-signed robot
+    /// certificate: no name, expiry or CA checks), any other must chain to
+    /// one of them as a CA and name the host (or
+    /// [`ClientConfig::tls_server_name`](super::ClientConfig::tls_server_name)).
+    TrustPem(PathBuf),
+    /// Accept any certificate. The link is still encrypted and the server
+    /// must hold the key of the certificate it shows, but anyone on the
+    /// network path can pose as the robot: use on a trusted network only.
+    AcceptAny,
+}
+
+/// TLS settings of one connection.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TlsOptions<'a> {
+    pub verification: &'a TlsVerification,
+    pub server_name: Option<&'a str>,
+}
 
 /// A parsed `tcp://HOST:PORT` or `tcps://HOST:PORT`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -76,7 +110,7 @@ pub(crate) struct Streams {
 pub(crate) fn open(
     ep: &Endpoint,
     connect_timeout: Duration,
-    tls_insecure: bool,
+    tls: TlsOptions<'_>,
 ) -> Result<Streams, QiError> {
     let url = ep.to_string();
     let addrs: Vec<_> = (ep.host.as_str(), ep.port)
@@ -107,9 +141,8 @@ pub(crate) fn open(
     };
     socket.set_nodelay(true).map_err(io)?;
     if ep.tls {
-        return tls_open(ep, socket, tls_insecure);
+        return tls_open(ep, socket, tls, connect_timeout);
     }
-    let _ = tls_insecure;
     let r = socket.try_clone().map_err(io)?;
     let w = socket.try_clone().map_err(io)?;
     Ok(Streams {
@@ -123,10 +156,30 @@ pub(crate) fn shutdown(socket: &TcpStream) {
     let _ = socket.shutdown(Shutdown::Both);
 }
 
-fn tls_open(ep: &Endpoint, _socket: TcpStream, _insecure: bool) -> Result<Streams, QiError> {
+#[cfg(feature = "tls")]
+fn tls_open(
+    ep: &Endpoint,
+    socket: TcpStream,
+    tls: TlsOptions<'_>,
+    timeout: Duration,
+) -> Result<Streams, QiError> {
+    super::tls::open(ep, socket, tls.verification, tls.server_name, timeout)
+}
+
+#[cfg(not(feature = "tls"))]
+fn tls_open(
+    ep: &Endpoint,
+    _socket: TcpStream,
+    tls: TlsOptions<'_>,
+    _timeout: Duration,
+) -> Result<Streams, QiError> {
+    // the settings only matter to the TLS build
+    let _ = (tls.verification, tls.server_name);
     Err(QiError::Tls {
         url: ep.to_string(),
-        reason: "this build has no TLS support; rebuild nbv-nao with `--features tls`".into(),
+        reason: "this build has no TLS support; rebuild with the cargo feature `tls` of nbv-nao \
+                 (the facade forwards it: `cargo run --features tls --example qicli`)"
+            .into(),
     })
 }
 
@@ -144,5 +197,28 @@ mod tests {
         assert!(Endpoint::parse("udp://x:1").is_err());
         assert!(Endpoint::parse("tcp://x:99999").is_err());
         assert!(Endpoint::parse("tcp://:1").is_err());
+    }
+
+    #[cfg(not(feature = "tls"))]
+    #[test]
+    fn tcps_without_the_feature_is_a_tls_error() {
+        let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let ep = Endpoint::parse(&format!(
+            "tcps://127.0.0.1:{}",
+            l.local_addr().unwrap().port()
+        ))
+        .unwrap();
+        let v = TlsVerification::AcceptAny;
+        let tls = TlsOptions {
+            verification: &v,
+            server_name: None,
+        };
+        match open(&ep, Duration::from_secs(2), tls) {
+            Err(QiError::Tls { reason, .. }) => {
+                assert!(reason.contains("feature `tls`"), "{reason}")
+            }
+            Err(e) => panic!("expected QiError::Tls, got {e:?}"),
+            Ok(_) => panic!("expected QiError::Tls, got a connection"),
+        }
     }
 }

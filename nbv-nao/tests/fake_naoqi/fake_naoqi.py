@@ -1,11 +1,17 @@
 #!/usr/bin/env python3
 """A fake NAOqi for the nbv qi client tests, served by the real libqi.
 
-Usage: fake_naoqi.py PORT
+Usage: fake_naoqi.py PORT [TLS_PORT CERT_PEM KEY_PEM]
 
 Listens on tcp://127.0.0.1:PORT only (standalone: it hosts its own
 ServiceDirectory), prints "READY <port>" on stdout once every service is
 registered, then serves until killed.
+
+With TLS_PORT, CERT_PEM and KEY_PEM it also serves tcps://127.0.0.1:TLS_PORT
+the way NAOqi 2.9 does on 9503: libqi's Python bindings cannot give its own
+tcps:// listener a certificate, so Python's ssl module (OpenSSL) terminates
+TLS there and forwards the bytes to libqi's tcp://127.0.0.1:PORT. READY is
+printed once both listen.
 
 Services:
   ALMotion        the methods nbv uses, with NAOqi's signatures; records every
@@ -16,9 +22,11 @@ Services:
                   directions, overloads, a remote error, a slow method and a
                   method that makes the process exit mid-call.
 """
+import asyncio
 import json
 import math
 import os
+import ssl
 import sys
 import threading
 import time
@@ -344,6 +352,60 @@ class QiTest:
         return os.getpid()
 
 
+def start_tls_front(tls_port, cert, key, backend_port):
+    """TLS on tls_port (cert/key PEM files), forwarding to libqi on backend_port.
+
+    One asyncio loop in a daemon thread: asyncio drives OpenSSL through
+    memory BIOs, so no SSL object is used from two threads at once.
+    """
+    ctx = ssl.SSLContext(ssl.PROTOCOL_TLS_SERVER)
+    ctx.load_cert_chain(cert, key)
+    ready = threading.Event()
+    failure = []
+
+    async def pump(reader, writer):
+        try:
+            while True:
+                data = await reader.read(65536)
+                if not data:
+                    break
+                writer.write(data)
+                await writer.drain()
+        except (ConnectionError, ssl.SSLError, OSError):
+            pass
+        finally:
+            try:
+                writer.close()
+            except (ConnectionError, ssl.SSLError, OSError):
+                pass
+
+    async def handle(reader, writer):
+        try:
+            back_r, back_w = await asyncio.open_connection("127.0.0.1", backend_port)
+        except OSError:
+            writer.close()
+            return
+        await asyncio.gather(pump(reader, back_w), pump(back_r, writer))
+
+    def run():
+        loop = asyncio.new_event_loop()
+        asyncio.set_event_loop(loop)
+        try:
+            loop.run_until_complete(
+                asyncio.start_server(handle, "127.0.0.1", tls_port, ssl=ctx))
+        except OSError as e:
+            failure.append(e)
+            ready.set()
+            return
+        ready.set()
+        loop.run_forever()
+
+    threading.Thread(target=run, daemon=True).start()
+    ready.wait(30)
+    if failure or not ready.is_set():
+        raise RuntimeError("TLS front on port %d did not start: %r" % (tls_port, failure))
+
+
 def main():
     port = int(sys.argv[1])
     app = qi.Application(["fake_naoqi", "--qi-listen-url=tcp://127.0.0.1:%d" % port, "--qi-standalone"])
@@ -353,6 +415,8 @@ def main():
     app.session.registerService("ALRobotPosture", ALRobotPosture())
     app.session.registerService("FakeNaoqi", FakeNaoqi(motion))
     app.session.registerService("QiTest", QiTest())
+    if len(sys.argv) >= 5:
+        start_tls_front(int(sys.argv[2]), sys.argv[3], sys.argv[4], port)
     print("READY %d" % port, flush=True)
     app.run()
 

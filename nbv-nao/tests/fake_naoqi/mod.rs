@@ -8,7 +8,7 @@
 
 use std::io::{BufRead, BufReader};
 use std::net::TcpListener;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
@@ -20,6 +20,23 @@ pub struct FakeNaoqi {
     pub port: u16,
     /// `tcp://127.0.0.1:PORT`.
     pub url: String,
+    /// `tcps://127.0.0.1:TLS_PORT` when started with [`FakeNaoqi::start_tls`].
+    pub tls_url: Option<String>,
+}
+
+/// Whether the libqi venv is there; panics when it is not and
+/// `NBV_REQUIRE_QI=1`, prints why the test is skipped otherwise.
+pub fn qi_available(test: &str) -> bool {
+    if python().is_some() {
+        return true;
+    }
+    if std::env::var("NBV_REQUIRE_QI").is_ok_and(|v| v == "1") {
+        panic!("{test}: NBV_REQUIRE_QI=1 but no libqi venv (run .ci/snippets/qi.sh)");
+    }
+    eprintln!(
+        "SKIPPED {test}: no libqi Python venv at .venv-qi (run .ci/snippets/qi.sh, or set NBV_QI_PYTHON)"
+    );
+    false
 }
 
 fn python() -> Option<PathBuf> {
@@ -44,15 +61,9 @@ impl FakeNaoqi {
     /// Starts the fake on a free port; `None` (with a message) when the
     /// venv is missing and `NBV_REQUIRE_QI` is not set.
     pub fn start(test: &str) -> Option<Self> {
-        let Some(_) = python() else {
-            if std::env::var("NBV_REQUIRE_QI").is_ok_and(|v| v == "1") {
-                panic!("{test}: NBV_REQUIRE_QI=1 but no libqi venv (run .ci/snippets/qi.sh)");
-            }
-            eprintln!(
-                "SKIPPED {test}: no libqi Python venv at .venv-qi (run .ci/snippets/qi.sh, or set NBV_QI_PYTHON)"
-            );
+        if !qi_available(test) {
             return None;
-        };
+        }
         for _ in 0..3 {
             if let Some(f) = Self::start_on(free_port()) {
                 return Some(f);
@@ -61,12 +72,38 @@ impl FakeNaoqi {
         panic!("{test}: the fake NAOqi did not start (see its stderr above)");
     }
 
+    /// Starts the fake on a free port, plus a TLS front (Python's ssl module
+    /// with `cert` / `key`, PEM files) on another that forwards to it.
+    pub fn start_tls(test: &str, cert: &Path, key: &Path) -> Option<Self> {
+        if !qi_available(test) {
+            return None;
+        }
+        for _ in 0..3 {
+            let tls_port = free_port();
+            let extra = [
+                tls_port.to_string(),
+                cert.display().to_string(),
+                key.display().to_string(),
+            ];
+            if let Some(mut f) = Self::spawn(free_port(), &extra) {
+                f.tls_url = Some(format!("tcps://127.0.0.1:{tls_port}"));
+                return Some(f);
+            }
+        }
+        panic!("{test}: the fake NAOqi with TLS did not start (see its stderr above)");
+    }
+
     /// Starts the fake on `port`; `None` when it does not report READY within 30 s.
     pub fn start_on(port: u16) -> Option<Self> {
+        Self::spawn(port, &[])
+    }
+
+    fn spawn(port: u16, extra: &[String]) -> Option<Self> {
         let py = python()?;
         let mut child = Command::new(py)
             .arg(script())
             .arg(port.to_string())
+            .args(extra)
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
@@ -87,6 +124,7 @@ impl FakeNaoqi {
             child: Some(child),
             port,
             url: format!("tcp://127.0.0.1:{port}"),
+            tls_url: None,
         };
         if !ok {
             f.kill();

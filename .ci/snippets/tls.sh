@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# CI for the `tls` feature of nbv-nao (qi over TLS, NAOqi 2.9's tcps://):
+# lints it and runs the nbv-nao tests with it, the libqi fake NAOqi required
+# (its TLS front is Python's ssl module; test certificates come from the
+# `openssl` command). Run from the repo root after .ci/setup (which makes the
+# .venv-qi venv); idempotent, about 2 minutes on 2 cores when the default
+# build is already warm.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+if ! command -v openssl >/dev/null 2>&1; then
+    echo "tls.sh: the qi TLS tests make their certificates with the openssl command: apt-get install openssl" >&2
+    exit 1
+fi
+bash .ci/snippets/qi.sh
+echo "== cargo clippy -p nbv-nao --features tls"
+cargo clippy -p nbv-nao --all-targets --features tls -- -D warnings
+echo "== nbv-nao tests with --features tls (libqi required)"
+NBV_REQUIRE_QI=1 cargo test -p nbv-nao --release --features tls
