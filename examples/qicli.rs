@@ -8,13 +8,26 @@
 //! qicli --url tcp://127.0.0.1:9559 call ALRobotPosture.goToPosture '["StandInit", 0.5]'
 //! ```
 //!
+//! NAOqi 2.9 (TLS, feature `tls`: `cargo run --features tls --example qicli`):
+//!
+//! ```text
+//! qicli --url tcps://NAO_IP:9503 --user nao --token PASSWORD --tls-ca nao-cert.pem services
+//! qicli --url tcps://NAO_IP:9503 --user nao --token PASSWORD --tls-accept-any services
+//! ```
+//!
+//! `--tls-ca FILE` trusts the certificates of a PEM file (the robot's own
+//! self-signed certificate, saved once with `openssl s_client -connect
+//! NAO_IP:9503 -showcerts`, or the CA that signed it); `--tls-accept-any`
+//! skips the certificate check (encrypted, but unauthenticated); by default
+//! the certificate must chain to Mozilla's root CAs.
+//!
 //! `call` converts the JSON arguments to the parameter signature of the
 //! overload with that many parameters and prints the reply as JSON. A remote
 //! error, a signature mismatch or a lost connection exits with status 1 and
 //! the message on stderr.
 
 use clap::{Parser, Subcommand};
-use nbv::nao::qi::{ClientConfig, QiError, Session};
+use nbv::nao::qi::{ClientConfig, QiError, Session, TlsVerification};
 use std::io::Write;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -34,6 +47,17 @@ struct Args {
     /// NAOqi 2.9 token.
     #[arg(long)]
     token: Option<String>,
+    /// With tcps://: trust the certificates of this PEM file (the robot's
+    /// self-signed certificate, or its CA).
+    #[arg(long, value_name = "FILE", conflicts_with = "tls_accept_any")]
+    tls_ca: Option<std::path::PathBuf>,
+    /// With tcps://: accept any server certificate (no authentication of
+    /// the robot; trusted networks only).
+    #[arg(long)]
+    tls_accept_any: bool,
+    /// With tcps://: the name the certificate must carry, when not the URL's host.
+    #[arg(long, value_name = "NAME")]
+    tls_server_name: Option<String>,
     #[command(subcommand)]
     command: Command,
 }
@@ -69,6 +93,12 @@ fn run(args: Args) -> Result<(), String> {
         call_timeout_s: args.timeout,
         user: args.user,
         token: args.token,
+        tls: match (args.tls_ca, args.tls_accept_any) {
+            (Some(file), _) => TlsVerification::TrustPem(file),
+            (None, true) => TlsVerification::AcceptAny,
+            (None, false) => TlsVerification::WebPkiRoots,
+        },
+        tls_server_name: args.tls_server_name,
         ..ClientConfig::default()
     };
     let session = Session::connect(&args.url, config).map_err(|e| e.to_string())?;

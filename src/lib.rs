@@ -11,5 +11,6 @@ pub use nbv_sim as sim;
 pub use nbv_tsdf as tsdf;
 pub use nbv_views as views;
 
+pub mod report_table;
 pub mod scenario;
 pub mod viz;
