@@ -4,11 +4,21 @@
 //! A ray is marched through the voxel grid with the Amanatides-Woo traversal
 //! in grid units (`f32`), visiting voxels in the order a naive voxel-by-voxel
 //! march visits them. Before stepping voxel by voxel through a block, the
-//! block's summary bits are read: a block that cannot stop the ray (see the
-//! crate docs) is crossed in one jump to its exit face. Unallocated blocks
-//! are all unknown, so under `StopRule::Occupied`, and outside the spheres of
-//! `OccupiedOrUnknownInside`, unobserved space is skipped as fast as observed
-//! free space.
+//! summary bits of its 32^3-voxel super-block and of the block are read: a
+//! cube that cannot stop the ray (see the crate docs) is crossed in one jump
+//! to its exit face. Unallocated blocks are all unknown, so under
+//! `StopRule::Occupied`, and outside the spheres of `OccupiedOrUnknownInside`,
+//! unobserved space is skipped as fast as observed free space.
+//!
+//! For `OccupiedOrUnknownInside` (the TARGET gain), each sphere is turned
+//! once per ray into two intervals of the ray parameter: where the ray is
+//! within the sphere grown by half a voxel diagonal (outside it no voxel the
+//! ray visits can have its centre inside the sphere) and within the sphere
+//! shrunk by half a diagonal (inside it every visited voxel's centre is
+//! inside). A cube without occupied voxels is skipped up to the next grown
+//! interval, and an unknown voxel is tested against the sphere itself only
+//! in the thin shell between the two. This gives exactly the stops of the
+//! per-voxel rule, at a fraction of the cost.
 //!
 //! The returned distance is the ray parameter (metres) where the ray enters
 //! the voxel it stopped in (0 when the origin is inside that voxel). Space
@@ -20,49 +30,88 @@ use crate::volume::{
     voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, HAS_OCCUPIED, HAS_UNKNOWN,
     NO_BLOCK, SUPER_SHIFT,
 };
-
-/// Voxels along a super-block's edge.
-const SUPER_VOXELS: i32 = 1 << SUPER_SHIFT;
 use nbv_core::nalgebra::Point3;
 use nbv_core::{Ray, RayHit, RayStop, Sphere, StopRule};
 
+/// Voxels along a super-block's edge.
+const SUPER_VOXELS: i32 = 1 << SUPER_SHIFT;
+
+/// Half the diagonal of a voxel, voxels.
+const HALF_DIAGONAL: f64 = 0.866_025_403_784_438_6;
+
+/// Safety margin of the sphere intervals, voxels: covers the `f32`
+/// rounding of the traversal (whose positions are exact to about 1e-4
+/// voxel in a grid of a few thousand voxels).
+const SPAN_MARGIN: f64 = 0.01;
+
+/// Spheres held inline per ray before the intervals go to the heap.
+const INLINE_SPHERES: usize = 8;
+
+/// One sphere of `OccupiedOrUnknownInside` along one ray, in grid-unit ray
+/// parameters: `outer` where the ray is within the grown sphere, `inner`
+/// within the shrunk one (empty when `inner.0 >= inner.1`).
+#[derive(Clone, Copy, Default)]
+struct Span {
+    outer: (f32, f32),
+    inner: (f32, f32),
+}
+
+/// `floor` for `x >= -1` followed by a clamp to `[lo, hi]` with `lo >= 0`:
+/// truncation toward zero agrees with `floor` after such a clamp, without
+/// the libm call that `f32::floor` costs on baseline x86-64.
+#[inline(always)]
+fn floor_clamp(x: f32, lo: i32, hi: i32) -> i32 {
+    (x as i32).clamp(lo, hi)
+}
+
+/// The axis whose boundary the ray crosses next (ties: x before y before z).
+#[inline(always)]
+fn argmin3(t: &[f32; 3]) -> usize {
+    if t[0] <= t[1] && t[0] <= t[2] {
+        0
+    } else if t[1] <= t[2] {
+        1
+    } else {
+        2
+    }
+}
+
 impl TsdfVolume {
-    /// Whether a cube of `side` voxels (a block or a super-block) at cube
-    /// coordinates `b` with summary `s` can be crossed without looking at
-    /// its voxels.
-    #[inline]
-    fn skippable(&self, s: u8, b: [i32; 3], side: i32, stop: &StopRule<'_>) -> bool {
-        match stop {
-            StopRule::Occupied => s & HAS_OCCUPIED == 0,
-            StopRule::OccupiedOrUnknown => s == 0,
-            StopRule::OccupiedOrUnknownInside(spheres) => {
-                s & HAS_OCCUPIED == 0
-                    && (s & HAS_UNKNOWN == 0 || !self.cube_touches_spheres(b, side, spheres))
+    /// The spans of `spheres` along the ray `o + t d` (grid units).
+    fn sphere_spans(&self, o: [f64; 3], d: [f64; 3], spheres: &[Sphere], out: &mut [Span]) {
+        let vs = self.cfg.voxel_size;
+        for (s, span) in spheres.iter().zip(out.iter_mut()) {
+            let c = [
+                (s.center.x - self.origin.x) / vs,
+                (s.center.y - self.origin.y) / vs,
+                (s.center.z - self.origin.z) / vs,
+            ];
+            let r = s.radius / vs;
+            let oc = [o[0] - c[0], o[1] - c[1], o[2] - c[2]];
+            let b = d[0] * oc[0] + d[1] * oc[1] + d[2] * oc[2];
+            let oc2 = oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2];
+            let interval = |radius: f64| -> (f32, f32) {
+                let disc = b * b - (oc2 - radius * radius);
+                if radius > 0.0 && disc > 0.0 {
+                    let q = disc.sqrt();
+                    ((-b - q) as f32, (-b + q) as f32)
+                } else {
+                    (f32::INFINITY, f32::NEG_INFINITY)
+                }
+            };
+            let grown = r + HALF_DIAGONAL + SPAN_MARGIN;
+            let (a, z) = interval(grown);
+            // Widen by the margin along the ray too (f32 rounding of a, z).
+            span.outer = (a - SPAN_MARGIN as f32, z + SPAN_MARGIN as f32);
+            let shrunk = r - HALF_DIAGONAL - SPAN_MARGIN;
+            let (a, z) = interval(shrunk);
+            span.inner = (a + SPAN_MARGIN as f32, z - SPAN_MARGIN as f32);
+            if !(s.radius.is_finite() && s.radius > 0.0) || c.iter().any(|v| !v.is_finite()) {
+                // A degenerate sphere contains no voxel centre.
+                span.outer = (f32::INFINITY, f32::NEG_INFINITY);
+                span.inner = (f32::INFINITY, f32::NEG_INFINITY);
             }
         }
-    }
-
-    /// Whether any voxel centre of the cube `b` of `side` voxels may lie
-    /// inside one of the spheres.
-    fn cube_touches_spheres(&self, b: [i32; 3], side: i32, spheres: &[Sphere]) -> bool {
-        let vs = self.cfg.voxel_size;
-        spheres.iter().any(|s| {
-            let mut d2 = 0.0;
-            for (a, &ba) in b.iter().enumerate() {
-                let lo = self.origin[a] + (ba as f64 * side as f64 + 0.5) * vs;
-                let hi = lo + (side as f64 - 1.0) * vs;
-                let c = s.center[a];
-                let e = if c < lo {
-                    lo - c
-                } else if c > hi {
-                    c - hi
-                } else {
-                    0.0
-                };
-                d2 += e * e;
-            }
-            d2 < s.radius * s.radius
-        })
     }
 
     pub(crate) fn cast_ray(&self, ray: &Ray, max_range: f64, stop: &StopRule<'_>) -> RayHit {
@@ -112,6 +161,44 @@ impl TsdfVolume {
                 stop: RayStop::MaxRange,
             };
         }
+
+        // The sphere intervals of the TARGET rule.
+        let mut inline = [Span::default(); INLINE_SPHERES];
+        let heap: Vec<Span>;
+        let spans: &[Span] = match stop {
+            StopRule::OccupiedOrUnknownInside(spheres) => {
+                let (o, d) = ([o64.x, o64.y, o64.z], [dir.x, dir.y, dir.z]);
+                if spheres.len() <= INLINE_SPHERES {
+                    self.sphere_spans(o, d, spheres, &mut inline);
+                    &inline[..spheres.len()]
+                } else {
+                    let mut v = vec![Span::default(); spheres.len()];
+                    self.sphere_spans(o, d, spheres, &mut v);
+                    heap = v;
+                    &heap
+                }
+            }
+            _ => &[],
+        };
+        self.march(o64, dir, t_start, t1, tmax64, max_range, stop, spans)
+    }
+
+    /// The traversal proper (see the module docs); `t_start`, `t1` and
+    /// `tmax64` in grid units.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn march(
+        &self,
+        o64: nbv_core::nalgebra::Vector3<f64>,
+        dir: nbv_core::nalgebra::Vector3<f64>,
+        t_start: f64,
+        t1: f64,
+        tmax64: f64,
+        max_range: f64,
+        stop: &StopRule<'_>,
+        spans: &[Span],
+    ) -> RayHit {
+        let vs = self.cfg.voxel_size;
         let at_end = |t_exit: f64| {
             if t_exit > tmax64 {
                 RayHit {
@@ -119,10 +206,12 @@ impl TsdfVolume {
                     stop: RayStop::MaxRange,
                 }
             } else {
-                left(t_exit * vs)
+                RayHit {
+                    distance: (t_exit * vs).max(0.0),
+                    stop: RayStop::LeftMap,
+                }
             }
         };
-
         let o = [o64.x as f32, o64.y as f32, o64.z as f32];
         let d = [dir.x as f32, dir.y as f32, dir.z as f32];
         let tmax = tmax64 as f32;
@@ -145,8 +234,7 @@ impl TsdfVolume {
         let mut t = t_start as f32;
         let mut idx = [0i32; 3];
         for a in 0..3 {
-            let p = o[a] + d[a] * t;
-            idx[a] = (p.floor() as i32).clamp(0, dims[a] - 1);
+            idx[a] = floor_clamp(o[a] + d[a] * t, 0, dims[a] - 1);
         }
         let next_boundary = |idx: &[i32; 3], a: usize| -> f32 {
             if step[a] == 0 {
@@ -160,17 +248,63 @@ impl TsdfVolume {
             next_boundary(&idx, 1),
             next_boundary(&idx, 2),
         ];
+        // Where the ray leaves a cube of `side` voxels at cube coordinates
+        // `cube`, and across which axis.
+        let cube_exit = |cube: [i32; 3], side: i32| -> (f32, usize) {
+            let mut texit = f32::INFINITY;
+            let mut ax = 0usize;
+            for a in 0..3 {
+                if step[a] == 0 {
+                    continue;
+                }
+                let face = if step[a] > 0 {
+                    (cube[a] + 1) * side
+                } else {
+                    cube[a] * side
+                };
+                let tt = (face as f32 - o[a]) * inv[a];
+                if tt < texit {
+                    texit = tt;
+                    ax = a;
+                }
+            }
+            (texit, ax)
+        };
+        // How far a cube with summary `s`, which the ray crosses over
+        // [t, texit], can be skipped: `texit` (all of it), less (up to the
+        // next sphere interval), or `t` (not at all).
+        let skip_to = |s: u8, t: f32, texit: f32| -> f32 {
+            if s & HAS_OCCUPIED != 0 {
+                return t;
+            }
+            if s & HAS_UNKNOWN == 0 {
+                return texit;
+            }
+            match stop {
+                StopRule::Occupied => texit,
+                StopRule::OccupiedOrUnknown => t,
+                StopRule::OccupiedOrUnknownInside(_) => {
+                    let mut until = texit;
+                    for sp in spans {
+                        if sp.outer.1 > t && sp.outer.0 < until {
+                            until = sp.outer.0;
+                        }
+                    }
+                    until.max(t)
+                }
+            }
+        };
 
         loop {
             if t > tmax {
                 return at_end(t as f64);
             }
-            let b = [
+            let mut b = [
                 idx[0] >> BLOCK_SHIFT,
                 idx[1] >> BLOCK_SHIFT,
                 idx[2] >> BLOCK_SHIFT,
             ];
-            let bl = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
+            let mut bl = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
             // Two levels of skipping: the super-block, then the block.
             let sb = [
                 idx[0] >> SUPER_SHIFT,
@@ -179,61 +313,99 @@ impl TsdfVolume {
             ];
             let sl =
                 (sb[2] as usize * self.sdims[1] + sb[1] as usize) * self.sdims[0] + sb[0] as usize;
-            let jump = if self.skippable(self.super_summary[sl], sb, SUPER_VOXELS, stop) {
-                Some((sb, SUPER_VOXELS))
-            } else if self.skippable(self.summary[bl], b, BLOCK_SIDE as i32, stop) {
-                Some((b, BLOCK_SIDE as i32))
+            let mut jump = None;
+            let (texit, ax) = cube_exit(sb, SUPER_VOXELS);
+            let until = skip_to(self.super_summary[sl], t, texit);
+            if until > t {
+                jump = Some((sb, SUPER_VOXELS, texit, ax, until));
             } else {
-                None
-            };
-            if let Some((cube, side)) = jump {
-                // Jump to the cube's exit face.
-                let mut texit = f32::INFINITY;
-                let mut ax = 0usize;
-                for a in 0..3 {
-                    if step[a] == 0 {
-                        continue;
-                    }
-                    let face = if step[a] > 0 {
-                        (cube[a] + 1) * side
-                    } else {
-                        cube[a] * side
-                    };
-                    let tt = (face as f32 - o[a]) * inv[a];
-                    if tt < texit {
-                        texit = tt;
-                        ax = a;
-                    }
+                let (texit, ax) = cube_exit(b, BLOCK_SIDE as i32);
+                let until = skip_to(self.summary[bl], t, texit);
+                if until > t {
+                    jump = Some((b, BLOCK_SIDE as i32, texit, ax, until));
                 }
+            }
+            if let Some((cube, side, texit, ax, until)) = jump {
                 let texit = texit.max(t);
-                if texit as f64 >= t1 {
-                    return at_end(t1);
-                }
-                if texit > tmax {
-                    return at_end(texit as f64);
-                }
-                for a in 0..3 {
-                    let lo = cube[a] * side;
-                    if a == ax {
-                        idx[a] = if step[a] > 0 { lo + side } else { lo - 1 };
-                    } else {
-                        let p = (o[a] + d[a] * texit).floor() as i32;
-                        idx[a] = p.clamp(lo, lo + side - 1).clamp(0, dims[a] - 1);
+                if until >= texit {
+                    // Across the cube's exit face.
+                    if texit as f64 >= t1 {
+                        return at_end(t1);
                     }
+                    if texit > tmax {
+                        return at_end(texit as f64);
+                    }
+                    for a in 0..3 {
+                        let lo = cube[a] * side;
+                        if a == ax {
+                            idx[a] = if step[a] > 0 { lo + side } else { lo - 1 };
+                        } else {
+                            let hi = (lo + side).min(dims[a]) - 1;
+                            idx[a] = floor_clamp(o[a] + d[a] * texit, lo, hi);
+                        }
+                    }
+                    if idx[ax] < 0 || idx[ax] >= dims[ax] {
+                        return at_end(t1);
+                    }
+                    t = texit;
+                } else {
+                    // Into the cube, to the voxel where a sphere interval
+                    // starts; the distance is that voxel's entry.
+                    if until > tmax {
+                        return at_end(until as f64);
+                    }
+                    let mut entry = t;
+                    for a in 0..3 {
+                        let lo = cube[a] * side;
+                        let hi = (lo + side).min(dims[a]) - 1;
+                        idx[a] = floor_clamp(o[a] + d[a] * until, lo, hi);
+                        if step[a] != 0 {
+                            let plane = (idx[a] + (step[a] < 0) as i32) as f32;
+                            entry = entry.max((plane - o[a]) * inv[a]);
+                        }
+                    }
+                    t = entry.min(until);
+                    for (a, tn) in tnext.iter_mut().enumerate() {
+                        *tn = next_boundary(&idx, a);
+                    }
+                    // Rounding may land a voxel short: step on until the
+                    // voxel holds `until` (the voxels passed are before the
+                    // sphere intervals in a cube without occupied voxels),
+                    // so that the ray always advances past `until`.
+                    loop {
+                        let a = argmin3(&tnext);
+                        if tnext[a] > until {
+                            break;
+                        }
+                        t = tnext[a];
+                        idx[a] += step[a];
+                        if idx[a] < 0 || idx[a] >= dims[a] {
+                            return at_end(t1);
+                        }
+                        tnext[a] = next_boundary(&idx, a);
+                    }
+                    // Step from here (jumping again could land on the
+                    // same voxel and never advance).
+                    b = [
+                        idx[0] >> BLOCK_SHIFT,
+                        idx[1] >> BLOCK_SHIFT,
+                        idx[2] >> BLOCK_SHIFT,
+                    ];
+                    bl = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
                 }
-                if idx[ax] < 0 || idx[ax] >= dims[ax] {
-                    return at_end(t1);
+                if until >= texit {
+                    for (a, tn) in tnext.iter_mut().enumerate() {
+                        *tn = next_boundary(&idx, a);
+                    }
+                    continue;
                 }
-                t = texit;
-                for (a, tn) in tnext.iter_mut().enumerate() {
-                    *tn = next_boundary(&idx, a);
-                }
-                continue;
             }
 
             // Voxel by voxel inside this block.
             let slot = self.index[bl];
             loop {
+                let a = argmin3(&tnext);
+                let t_out = tnext[a];
                 let vox = if slot == NO_BLOCK {
                     Default::default()
                 } else {
@@ -248,8 +420,7 @@ impl TsdfVolume {
                         StopRule::Occupied => false,
                         StopRule::OccupiedOrUnknown => true,
                         StopRule::OccupiedOrUnknownInside(spheres) => {
-                            let c = self.voxel_center(idx[0] as i64, idx[1] as i64, idx[2] as i64);
-                            spheres.iter().any(|s| s.contains(&c))
+                            self.counts_unknown(spans, spheres, idx, t, t_out)
                         }
                     }
                 } else {
@@ -265,14 +436,7 @@ impl TsdfVolume {
                         },
                     };
                 }
-                let a = if tnext[0] <= tnext[1] && tnext[0] <= tnext[2] {
-                    0
-                } else if tnext[1] <= tnext[2] {
-                    1
-                } else {
-                    2
-                };
-                t = tnext[a];
+                t = t_out;
                 idx[a] += step[a];
                 if idx[a] < 0 || idx[a] >= dims[a] {
                     return at_end(t1);
@@ -286,6 +450,33 @@ impl TsdfVolume {
                 }
             }
         }
+    }
+
+    /// Whether the unknown voxel `idx`, which the ray crosses over
+    /// `[t_in, t_out]`, stops a ray under `OccupiedOrUnknownInside`: inside
+    /// a shrunk interval it does, outside every grown one it does not, and
+    /// in between its centre is tested.
+    #[inline(always)]
+    fn counts_unknown(
+        &self,
+        spans: &[Span],
+        spheres: &[Sphere],
+        idx: [i32; 3],
+        t_in: f32,
+        t_out: f32,
+    ) -> bool {
+        let mut near = false;
+        for sp in spans {
+            if sp.inner.0 < t_out && sp.inner.1 > t_in {
+                return true;
+            }
+            near |= sp.outer.0 < t_out && sp.outer.1 > t_in;
+        }
+        if !near {
+            return false;
+        }
+        let c = self.voxel_center(idx[0] as i64, idx[1] as i64, idx[2] as i64);
+        spheres.iter().any(|s| s.contains(&c))
     }
 
     /// Casts from `origin` along `dir` (any non-zero length); a convenience

@@ -211,6 +211,77 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+    /// Rays aimed through a sphere, so that most of them cross its shell:
+    /// the TARGET rule's sphere intervals (grown and shrunk by half a voxel
+    /// diagonal) must give exactly the per-voxel centre test's stops.
+    #[test]
+    fn cast_through_spheres_agrees_with_a_naive_march(
+        m in 0usize..6,
+        ox in -0.8..0.8f64, oy in -0.7..0.7f64, oz in -0.3..0.9f64,
+        jx in -1.0..1.0f64, jy in -1.0..1.0f64, jz in -1.0..1.0f64,
+        sx in -0.4..0.4f64, sy in -0.3..0.3f64, sz in 0.1..0.5f64, sr in 0.005..0.3f64,
+        two in any::<bool>(),
+        max_range in 0.05..3.0f64,
+    ) {
+        let map = &maps()[m];
+        let center = Point3::new(sx, sy, sz);
+        // Aim within about one radius (plus a voxel) of the centre.
+        let aim = center + Vector3::new(jx, jy, jz) * (sr + VS);
+        let dir = aim - Point3::new(ox, oy, oz);
+        prop_assume!(dir.norm() > 1e-3);
+        let ray = Ray::new(Point3::new(ox, oy, oz), dir).unwrap();
+        let spheres = [
+            Sphere { center, radius: sr },
+            Sphere { center: Point3::new(sx + 0.1, sy - 0.05, sz), radius: 0.7 * sr },
+        ];
+        let rule = StopRule::OccupiedOrUnknownInside(if two { &spheres[..] } else { &spheres[..1] });
+        let fast = map.cast(&ray, max_range, &rule);
+        let slow = naive(map, &ray, max_range, &rule);
+        prop_assert_eq!(fast.stop, slow.stop, "fast {:?} slow {:?}", fast, slow);
+        prop_assert!((fast.distance - slow.distance).abs() < 1e-4, "fast {:?} slow {:?}", fast, slow);
+    }
+}
+
+/// More spheres than the cast holds inline (eight): the heap path.
+#[test]
+fn cast_with_many_spheres() {
+    let map = &maps()[2];
+    let spheres: Vec<Sphere> = (0..12)
+        .map(|i| Sphere {
+            center: Point3::new(-0.4 + 0.07 * i as f64, 0.05 * (i % 3) as f64, 0.3),
+            radius: 0.03 + 0.005 * i as f64,
+        })
+        .collect();
+    let rule = StopRule::OccupiedOrUnknownInside(&spheres);
+    let mut stops = 0;
+    for k in 0..200 {
+        let a = k as f64 * 0.031;
+        let ray = Ray::new(
+            Point3::new(-0.45, -0.35, 0.05),
+            Vector3::new(
+                a.cos().abs() + 0.2,
+                0.5 + 0.3 * a.sin(),
+                0.4 * (1.3 * a).cos(),
+            ),
+        )
+        .unwrap();
+        let fast = map.cast(&ray, 2.0, &rule);
+        let slow = naive(map, &ray, 2.0, &rule);
+        assert_eq!(fast.stop, slow.stop, "ray {k}: fast {fast:?} slow {slow:?}");
+        assert!(
+            (fast.distance - slow.distance).abs() < 1e-4,
+            "ray {k}: {fast:?} {slow:?}"
+        );
+        stops += (fast.stop == RayStop::Unknown) as usize;
+    }
+    assert!(
+        stops > 0,
+        "no ray stopped at a counted unknown voxel: the test tests nothing"
+    );
+}
+
 #[test]
 fn cast_edge_cases() {
     let map = &maps()[1];
@@ -263,4 +334,106 @@ fn cast_on_a_fused_wall() {
     let h = map.cast(&side, 3.0, &StopRule::OccupiedOrUnknownInside(&far));
     assert_eq!(h.stop, RayStop::LeftMap);
     assert!((h.distance - 0.2).abs() < 1e-6, "{h:?}");
+}
+
+/// Many rays from outside an unobserved map into a sphere at the scale of
+/// the paper's map (1.1 cm voxels): every one agrees with the naive march
+/// (a sample of them) and all of them return.
+#[test]
+fn cast_into_a_sphere_through_unobserved_space() {
+    let b = Aabb::new(Point3::new(-1.5, -1.5, -0.1), Point3::new(1.5, 1.5, 1.2)).unwrap();
+    let mut map = TsdfVolume::new(TsdfConfig::with_bounds(b, 0.011, 3.0)).unwrap();
+    // An observed (empty) slab near the sphere, so both kinds of cube occur.
+    for k in 20..40 {
+        for j in 100..180 {
+            for i in 60..140 {
+                map.set_voxel(
+                    i,
+                    j,
+                    k,
+                    Voxel {
+                        tsdf: 20000,
+                        weight: 3,
+                    },
+                );
+            }
+        }
+    }
+    let poi = [Sphere {
+        center: Point3::new(0.4, 0.2, 0.3),
+        radius: 0.5,
+    }];
+    let rule = StopRule::OccupiedOrUnknownInside(&poi);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let mut counted = 0;
+    for n in 0..100_000 {
+        let o = Point3::new(
+            rng.random_range(-1.4..-0.6),
+            rng.random_range(-1.4..1.4),
+            rng.random_range(0.0..1.0),
+        );
+        let aim = poi[0].center
+            + Vector3::new(
+                rng.random_range(-0.6..0.6),
+                rng.random_range(-0.6..0.6),
+                rng.random_range(-0.6..0.6),
+            );
+        let ray = Ray::new(o, aim - o).unwrap();
+        let fast = map.cast(&ray, 3.0, &rule);
+        counted += (fast.stop == RayStop::Unknown) as usize;
+        if n % 40 != 0 {
+            continue;
+        }
+        let slow = naive(&map, &ray, 3.0, &rule);
+        assert_eq!(fast.stop, slow.stop, "{ray:?}: fast {fast:?} slow {slow:?}");
+        assert!(
+            (fast.distance - slow.distance).abs() < 1e-4,
+            "{ray:?}: {fast:?} {slow:?}"
+        );
+    }
+    assert!(counted > 50_000, "{counted} rays counted");
+}
+
+/// A ray of the views bench that once never returned: it stood on a cube
+/// boundary 8e-6 voxel before the grown POI sphere began, the partial jump
+/// to the sphere's start rounded back to the voxel it had just left, and
+/// the traversal went round forever. Here in a map where it meets the same
+/// cubes; a watchdog turns a hang into a failure.
+#[test]
+fn cast_partial_jump_never_goes_back() {
+    let map = TsdfVolume::new(TsdfConfig::default()).unwrap();
+    let vs = map.voxel_size();
+    let o = map.bounds().min;
+    let origin = Point3::new(
+        o.x + 351.3207957425513 * vs,
+        o.y + 344.0471384058619 * vs,
+        o.z + 45.45454545454546 * vs,
+    );
+    let ray = Ray::new(
+        origin,
+        Vector3::new(
+            0.17585576395973426,
+            -0.9820055136845012,
+            -0.06884708690552785,
+        ),
+    )
+    .unwrap();
+    let poi = [Sphere {
+        center: Point3::new(0.8, 0.3, 0.3),
+        radius: 0.5,
+    }];
+    let (tx, rx) = std::sync::mpsc::channel();
+    let expected = naive(&map, &ray, 1.4, &StopRule::OccupiedOrUnknownInside(&poi));
+    std::thread::spawn(move || {
+        let hit = map.cast(&ray, 1.4, &StopRule::OccupiedOrUnknownInside(&poi));
+        let _ = tx.send(hit);
+    });
+    let hit = rx
+        .recv_timeout(std::time::Duration::from_secs(20))
+        .expect("cast did not return within 20 s");
+    assert_eq!(hit.stop, expected.stop, "{hit:?} vs {expected:?}");
+    assert!(
+        (hit.distance - expected.distance).abs() < 1e-4,
+        "{hit:?} vs {expected:?}"
+    );
 }
