@@ -44,8 +44,19 @@ pub(crate) struct IntegrateScratch {
     edge: Vec<u8>,
     /// Per tile: (min surface depth, max surface depth, max effective depth).
     tiles: Vec<[f32; 3]>,
+    /// Per tile: every pixel has a surface depth (`> 0`).
+    tile_full: Vec<bool>,
+    /// Slot -> 1 when the block lies wholly in carved free space this
+    /// frame (every voxel gets `f_obs = 1`; see `update_free_block`).
+    slot_free: Vec<u8>,
     /// Linear indices of the blocks to update this frame, ascending.
     touched: Vec<usize>,
+    /// Tests only: update every block with the projecting kernel.
+    pub(crate) no_free_path: bool,
+    /// Blocks of the last frame updated by the free-space path.
+    pub(crate) free_blocks: usize,
+    /// Per entry of `touched`: wholly in carved free space.
+    touched_free: Vec<bool>,
     /// Slot -> block linear index if touched this frame, else `NO_BLOCK`.
     slot_mark: Vec<u32>,
     /// Band mode: per block of the grid, whether a pixel's band touches it.
@@ -126,14 +137,20 @@ impl TsdfVolume {
             tw * th,
             [f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY],
         );
+        scratch.tile_full.clear();
+        scratch.tile_full.resize(tw * th, true);
         let mut far = 0.0f32;
         for v in 0..h {
             let row = &scratch.depth[v * w..(v + 1) * w];
             for (u, &d) in row.iter().enumerate() {
+                let ti = (v / TILE) * tw + u / TILE;
+                if d <= 0.0 {
+                    scratch.tile_full[ti] = false;
+                }
                 if d == 0.0 {
                     continue;
                 }
-                let t = &mut scratch.tiles[(v / TILE) * tw + u / TILE];
+                let t = &mut scratch.tiles[ti];
                 if d > 0.0 {
                     t[0] = t[0].min(d);
                     t[1] = t[1].max(d);
@@ -189,10 +206,15 @@ impl TsdfVolume {
         let radius = (3.0f64).sqrt() * 0.5 * bsize;
         let half = 0.5 * bsize;
         let tiles = &scratch.tiles;
+        let tile_full = &scratch.tile_full;
+        let free_path = !scratch.no_free_path;
         let (fx, fy, cx, cy) = (intr.fx, intr.fy, intr.cx, intr.cy);
         let origin = self.origin;
         let bdims = self.bdims;
-        let cull = |bk: usize| -> Vec<usize> {
+        // Blocks of slab `bk` to update, each with whether it lies wholly in
+        // carved free space (every voxel in front of its pixel's surface by
+        // more than the truncation, every pixel of its tiles a surface).
+        let cull = |bk: usize| -> Vec<(usize, bool)> {
             let mut out = Vec::new();
             for bj in brange[1].0..=brange[1].1 {
                 for bi in brange[0].0..=brange[0].1 {
@@ -241,11 +263,16 @@ impl TsdfVolume {
                     let (tx0, tx1) = (ui0 as usize / TILE, ui1 as usize / TILE);
                     let (ty0, ty1) = (vi0 as usize / TILE, vi1 as usize / TILE);
                     let mut agg = [f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+                    let mut full = true;
                     for ty in ty0..=ty1 {
-                        for t in &tiles[ty * tw + tx0..=ty * tw + tx1] {
+                        for (t, &f) in tiles[ty * tw + tx0..=ty * tw + tx1]
+                            .iter()
+                            .zip(&tile_full[ty * tw + tx0..=ty * tw + tx1])
+                        {
                             agg[0] = agg[0].min(t[0]);
                             agg[1] = agg[1].max(t[1]);
                             agg[2] = agg[2].max(t[2]);
+                            full &= f;
                         }
                     }
                     let tr = trunc as f64;
@@ -255,7 +282,20 @@ impl TsdfVolume {
                         agg[2] > 0.0 && zmin <= agg[2] as f64 + tr
                     };
                     if hit {
-                        out.push((bk * bdims[1] + bj) * bdims[0] + bi);
+                        // Wholly free: in front of the camera, projected
+                        // inside the image, and deeper than the block by
+                        // more than the truncation everywhere (1 mm margin
+                        // for the f32 voxel positions of the kernel).
+                        let free = !band
+                            && free_path
+                            && full
+                            && zmin > 1e-3
+                            && u0 >= 0.5
+                            && v0 >= 0.5
+                            && u1 + 1.5 < w as f64
+                            && v1 + 1.5 < h as f64
+                            && zmax + tr + 1e-3 < agg[0] as f64;
+                        out.push(((bk * bdims[1] + bj) * bdims[0] + bi, free));
                     }
                 }
             }
@@ -324,14 +364,21 @@ impl TsdfVolume {
                     .map(|(b, _)| b),
             );
         } else {
-            let slabs: Vec<Vec<usize>> = (brange[2].0..=brange[2].1)
+            let slabs: Vec<Vec<(usize, bool)>> = (brange[2].0..=brange[2].1)
                 .into_par_iter()
                 .map(cull)
                 .collect();
+            scratch.touched_free.clear();
             for s in slabs {
-                scratch.touched.extend(s);
+                scratch.touched.extend(s.iter().map(|&(b, _)| b));
+                scratch.touched_free.extend(s.iter().map(|&(_, f)| f));
             }
         }
+        if band {
+            scratch.touched_free.clear();
+            scratch.touched_free.resize(scratch.touched.len(), false);
+        }
+        scratch.free_blocks = scratch.touched_free.iter().filter(|&&f| f).count();
 
         // Allocate in ascending order.
         let first_new = self.blocks.len();
@@ -344,8 +391,12 @@ impl TsdfVolume {
         }
         scratch.slot_mark.clear();
         scratch.slot_mark.resize(self.blocks.len(), NO_BLOCK);
-        for &b in &scratch.touched {
-            scratch.slot_mark[self.index[b] as usize] = b as u32;
+        scratch.slot_free.clear();
+        scratch.slot_free.resize(self.blocks.len(), 0);
+        for (&b, &free) in scratch.touched.iter().zip(&scratch.touched_free) {
+            let slot = self.index[b] as usize;
+            scratch.slot_mark[slot] = b as u32;
+            scratch.slot_free[slot] = free as u8;
         }
 
         // Parallel update, one task per block.
@@ -370,6 +421,7 @@ impl TsdfVolume {
         };
         let dims = self.dims;
         let marks = &scratch.slot_mark;
+        let frees = &scratch.slot_free;
         let results: Vec<(u32, u8, u32)> = self
             .blocks
             .par_iter_mut()
@@ -397,8 +449,12 @@ impl TsdfVolume {
                         (bc[1] * BLOCK_SIDE) as f64 + 0.5,
                         (bc[2] * BLOCK_SIDE) as f64 + 0.5,
                     ) * vs;
-                let base = (r_cw * p0w + t_cw).cast::<f32>();
-                let n = update_block(block, &kernel, base, ext);
+                let n = if frees[slot] != 0 {
+                    update_free_block(block, kernel.max_weight, ext)
+                } else {
+                    let base = (r_cw * p0w + t_cw).cast::<f32>();
+                    update_block(block, &kernel, base, ext)
+                };
                 Some((b, summarize(block, ext), n))
             })
             .collect();
@@ -480,8 +536,10 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
                     continue;
                 }
                 let inv = 1.0 / p.z;
-                let u = (k.fx * p.x * inv + k.cx + 0.5).floor();
-                let v = (k.fy * p.y * inv + k.cy + 0.5).floor();
+                // Pixel (u, v) = floor(projection + 0.5); for values >= 0
+                // the truncating cast is that floor, without a libm call.
+                let u = k.fx * p.x * inv + k.cx + 0.5;
+                let v = k.fy * p.y * inv + k.cy + 0.5;
                 if !(u >= 0.0 && v >= 0.0 && u < wf && v < hf) {
                     continue;
                 }
@@ -504,17 +562,149 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
                 } else {
                     continue;
                 };
-                let w0 = vox.weight as f32;
-                let f = (vox.tsdf as f32 * (1.0 / TSDF_SCALE) * w0 + obs) / (w0 + 1.0);
-                let q = (f * TSDF_SCALE).round().clamp(-TSDF_SCALE, TSDF_SCALE) as i16;
-                let nw = vox.weight.saturating_add(1).min(k.max_weight);
-                if q != vox.tsdf || nw != vox.weight {
-                    changed += 1;
-                }
-                vox.tsdf = q;
-                vox.weight = nw;
+                changed += fuse_voxel(vox, obs, k.max_weight) as u32;
             }
         }
     }
     changed
+}
+
+/// The running average of one voxel with an observation `obs` (fraction
+/// of the truncation, `[-1, 1]`); returns whether the voxel changed.
+#[inline(always)]
+fn fuse_voxel(vox: &mut Voxel, obs: f32, max_weight: u16) -> bool {
+    let w0 = vox.weight as f32;
+    let f = (vox.tsdf as f32 * (1.0 / TSDF_SCALE) * w0 + obs) / (w0 + 1.0);
+    let q = round_to_i16(f * TSDF_SCALE);
+    let nw = vox.weight.saturating_add(1).min(max_weight);
+    let changed = q != vox.tsdf || nw != vox.weight;
+    vox.tsdf = q;
+    vox.weight = nw;
+    changed
+}
+
+/// `x.round().clamp(-32767, 32767) as i16` (halves away from zero) for
+/// `|x| < 2^24`, without the libm call `f32::round` costs on baseline x86-64.
+#[inline(always)]
+fn round_to_i16(x: f32) -> i16 {
+    let t = x as i32;
+    let r = x - t as f32;
+    let q = if r >= 0.5 {
+        t + 1
+    } else if r <= -0.5 {
+        t - 1
+    } else {
+        t
+    };
+    q.clamp(-(TSDF_SCALE as i32), TSDF_SCALE as i32) as i16
+}
+
+/// Updates a block that lies wholly in carved free space: every voxel in
+/// the grid gets the observation `f_obs = 1` (what [`update_block`] would
+/// compute for each of them, without projecting them); returns the number
+/// of voxels that changed.
+fn update_free_block(block: &mut Block, max_weight: u16, ext: [usize; 3]) -> u32 {
+    let mut changed = 0u32;
+    for z in 0..ext[2] {
+        for y in 0..ext[1] {
+            let start = voxel_linear(0, y, z);
+            for vox in &mut block[start..start + ext[0]] {
+                changed += fuse_voxel(vox, 1.0, max_weight) as u32;
+            }
+        }
+    }
+    changed
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{TsdfConfig, TsdfVolume};
+    use nbv_core::nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+    use nbv_core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, VolumeMap};
+
+    /// z-depth of a room corner (floor z = 0, walls x = 2.5 and y = 1.5)
+    /// and a box, from `pose`, with a hole of no-return pixels.
+    fn frame(pose: Isometry3<f64>) -> DepthFrame {
+        let k = CameraIntrinsics::xtion().scaled(160, 120);
+        let mut img = DepthImage::zeros(k.width, k.height);
+        let o = pose.translation.vector;
+        let bx = Aabb::new(Point3::new(1.2, -0.3, 0.0), Point3::new(1.5, 0.2, 0.4)).unwrap();
+        for v in 0..k.height {
+            for u in 0..k.width {
+                if (40..50).contains(&u) && (10..20).contains(&v) {
+                    continue; // no return
+                }
+                let r = k.pixel_ray(u, v);
+                let d = pose.rotation * r;
+                let mut t = f64::INFINITY;
+                for (a, c) in [(2usize, 0.0), (0, 2.5), (1, 1.5), (1, -1.5)] {
+                    let ta = (c - o[a]) / d[a];
+                    if ta > 1e-9 {
+                        t = t.min(ta);
+                    }
+                }
+                let ray = nbv_core::Ray {
+                    origin: Point3::from(o),
+                    dir: d,
+                };
+                if let Some((t0, t1)) = bx.ray_interval(&ray) {
+                    if t1 > 0.0 {
+                        t = t.min(t0.max(0.0));
+                    }
+                }
+                // d = R * (x, y, 1): t is the z-depth already.
+                if t.is_finite() && t >= k.min_range && t <= k.max_range {
+                    img.data[v * k.width + u] = t as f32;
+                }
+            }
+        }
+        DepthFrame {
+            image: img,
+            intrinsics: k,
+            pose,
+            stamp: 0.0,
+        }
+    }
+
+    fn look(eye: Point3<f64>, yaw: f64) -> Isometry3<f64> {
+        let level =
+            UnitQuaternion::from_basis_unchecked(&[-Vector3::y(), -Vector3::z(), Vector3::x()]);
+        let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
+            * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.3)
+            * level;
+        Isometry3::from_parts(eye.coords.into(), rot)
+    }
+
+    /// The free-space path (blocks wholly in front of every surface get
+    /// `f_obs = 1` without projecting their voxels) gives bit for bit the
+    /// map of the projecting kernel, also with no-return carving and after
+    /// the weights saturate.
+    #[test]
+    fn free_space_path_equals_the_projecting_kernel() {
+        let b = Aabb::new(Point3::new(-0.5, -1.6, -0.1), Point3::new(2.6, 1.6, 1.2)).unwrap();
+        let mut cfg = TsdfConfig::with_bounds(b, 0.02, 3.0);
+        cfg.max_weight = 4.0;
+        cfg.carve_no_return = Some(1.5);
+        let mut fast = TsdfVolume::new(cfg.clone()).unwrap();
+        let mut slow = TsdfVolume::new(cfg).unwrap();
+        slow.scratch.no_free_path = true;
+        let mut used = 0;
+        for i in 0..8 {
+            let f = frame(look(
+                Point3::new(-0.2, -0.1 * i as f64, 0.6),
+                -0.2 + 0.06 * i as f64,
+            ));
+            let a = fast.integrate(&f).unwrap();
+            used += fast.scratch.free_blocks;
+            let s = slow.integrate(&f).unwrap();
+            slow.scratch.no_free_path = true;
+            assert_eq!(a.updated_voxels, s.updated_voxels, "frame {i}");
+            assert_eq!(slow.scratch.free_blocks, 0);
+        }
+        assert!(
+            used > 100,
+            "the free-space path was taken for only {used} blocks"
+        );
+        assert!(fast == slow, "the two maps differ");
+    }
 }
