@@ -617,6 +617,7 @@ fn update_free_block(block: &mut Block, max_weight: u16, ext: [usize; 3]) -> u32
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use crate::{TsdfConfig, TsdfVolume};
     use nbv_core::nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
