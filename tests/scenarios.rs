@@ -4,8 +4,7 @@
 //! voxels in the POI sphere than the standard one; in Scenario 1 the first two
 //! NBVs are TARGET views and the first leans the camera at least 5 cm
 //! sideways; no run touches the true scene; the same seed gives the same
-//! report. (The issue's "the first NBV leans at least 5 cm" is the ignored
-//! test at the end: it does not hold yet.)
+//! report.
 
 use nbv::core::{Behavior, RunReport};
 use nbv::nao::{NaoModel, PrimitiveLibrary};
@@ -136,12 +135,11 @@ fn the_same_seed_gives_the_same_report() {
 }
 
 /// Issue 8 asks that the first NBV of Scenario 1 uses a primitive that moves
-/// the camera at least 5 cm sideways (the robot peering around the panel).
-/// With the current scene and gains (seed 7, coarse set-up) the first NBV
-/// leans only about 2.5 cm. Kept as a known failure until the scene or the
-/// gain makes the first view a peering one.
+/// the camera at least 5 cm sideways (the robot peering around the panel,
+/// Fig. 8). The side benches of the scene keep the feet in front of the
+/// openings, so the wider view past the panel's edge is reached only by
+/// leaning the camera sideways over them.
 #[test]
-#[ignore = "known failure: the first NBV leans 2.5 cm, not 5 cm (see issue 8's note)"]
 fn scenario1_first_nbv_peers_around_the_panel() {
     let proposed = run("scenario1.toml", Method::Proposed);
     let nbvs: Vec<_> = proposed.report.nbvs().collect();
@@ -161,4 +159,347 @@ fn scenario1_first_nbv_peers_around_the_panel() {
         shift >= 0.05,
         "the first NBV moves the camera only {shift:.3} m sideways"
     );
+}
+
+/// Debugging dump (run by hand with `--ignored --nocapture`): the first
+/// TARGET iteration of Scenario 1, every candidate with its primitive's
+/// lateral camera shift, feet pose and gain, and for the best view with a
+/// small lean and the best with a lean of at least 5 cm what their rays see.
+#[test]
+#[ignore = "debugging dump, run by hand"]
+fn dump_scenario1_first_target_candidates() {
+    use nbv::core::{Candidate, GainEvaluator, PlanningContext, Ray, RayStop, StopRule, VolumeMap};
+    use nbv::tsdf::TsdfVolume;
+    use nbv::views::RayCastGain;
+    use std::sync::Mutex;
+
+    struct Dump {
+        inner: RayCastGain,
+        shifts: std::collections::HashMap<u32, (f64, f64, f64)>,
+        done: Mutex<bool>,
+        batch: Mutex<Vec<Candidate>>,
+        reach: nbv::nao::NaoReachability,
+        target_calls: Mutex<usize>,
+    }
+    fn classify(p: &nalgebra::Point3<f64>) -> &'static str {
+        if p.z < 0.03 {
+            "floor"
+        } else if (3.02..3.07).contains(&p.y) && (1.29..2.71).contains(&p.x) && p.z < 0.87 {
+            "panel"
+        } else if (2.99..3.03).contains(&p.y) && p.z < 0.42 {
+            "north wall"
+        } else if (2.72..2.99).contains(&p.y) && p.z < 0.22 {
+            "bench inside"
+        } else if (3.06..3.38).contains(&p.y) && p.z < 0.22 {
+            "box outside"
+        } else if (p.x - 2.0).abs() < 0.25 && (p.y - 3.9).abs() < 0.25 && p.z < 0.47 {
+            "table/cone"
+        } else {
+            "other"
+        }
+    }
+    struct ArcGain(std::sync::Arc<Dump>);
+    impl GainEvaluator<TsdfVolume> for ArcGain {
+        fn evaluate(
+            &self,
+            ctx: &PlanningContext<'_, TsdfVolume>,
+            behavior: Behavior,
+            views: &[Candidate],
+            gains: &mut Vec<f64>,
+        ) {
+            self.0.evaluate(ctx, behavior, views, gains)
+        }
+    }
+    impl GainEvaluator<TsdfVolume> for Dump {
+        fn evaluate(
+            &self,
+            ctx: &PlanningContext<'_, TsdfVolume>,
+            behavior: Behavior,
+            views: &[Candidate],
+            gains: &mut Vec<f64>,
+        ) {
+            self.inner.evaluate(ctx, behavior, views, gains);
+            if behavior == Behavior::Target {
+                let mut calls = self.target_calls.lock().expect("dump lock");
+                *calls += 1;
+                if *calls <= 2 && std::env::var("DUMP_FEASIBLE").is_ok() {
+                    let mut idx: Vec<usize> = (0..views.len()).collect();
+                    idx.sort_by(|&a, &b| gains[b].total_cmp(&gains[a]));
+                    let (mut lean, mut small) = (0, 0);
+                    for &i in idx.iter().take(600) {
+                        let c = &views[i];
+                        let l = self.shifts[&c.primitive.0].1;
+                        let is_lean = l.abs() >= 0.05;
+                        if (is_lean && lean >= 3) || (!is_lean && small >= 3) {
+                            continue;
+                        }
+                        let a = self.reach.plan(ctx, c).expect("reachability check");
+                        if matches!(a.outcome, nbv::core::PlanOutcome::Feasible(_)) {
+                            if is_lean {
+                                lean += 1;
+                            } else {
+                                small += 1;
+                            }
+                            println!(
+                                "target call {} feasible prim {:4} lat {l:+.3} feet ({:.3}, {:.3}, {:+.3}) gain {:.0}",
+                                *calls, c.primitive.0, c.feet.x, c.feet.y, c.feet.theta, gains[i]
+                            );
+                        }
+                        if lean >= 3 && small >= 3 {
+                            break;
+                        }
+                    }
+                }
+            }
+            let mut done = self.done.lock().expect("dump lock");
+            if behavior != Behavior::Target || *done {
+                return;
+            }
+            *done = true;
+            *self.batch.lock().expect("dump lock") = views.to_vec();
+            let poi = ctx.poi;
+            println!(
+                "feet now ({:.3}, {:.3}, {:.3}); {} candidates; unknown in sphere {}",
+                ctx.feet.x,
+                ctx.feet.y,
+                ctx.feet.theta,
+                views.len(),
+                ctx.map.unknown_in_sphere(poi.center, poi.radius)
+            );
+            let mut idx: Vec<usize> = (0..views.len()).collect();
+            idx.sort_by(|&a, &b| gains[b].total_cmp(&gains[a]));
+            let row = |i: usize| {
+                let c = &views[i];
+                let (fwd, lat, dz) = self.shifts[&c.primitive.0];
+                let o = c.view.translation.vector;
+                format!(
+                    "prim {:4} fwd {:+.3} lat {:+.3} dz {:+.3} feet ({:.3}, {:.3}, {:+.3}) cam ({:.3}, {:.3}, {:.3}) gain {:.0}",
+                    c.primitive.0, fwd, lat, dz, c.feet.x, c.feet.y, c.feet.theta, o.x, o.y, o.z, gains[i]
+                )
+            };
+            println!("-- top 25 overall");
+            for &i in idx.iter().take(25) {
+                println!("{}", row(i));
+            }
+            println!("-- top 25 with |lat| >= 0.05");
+            let lean: Vec<usize> = idx
+                .iter()
+                .copied()
+                .filter(|&i| self.shifts[&views[i].primitive.0].1.abs() >= 0.05)
+                .collect();
+            for &i in lean.iter().take(25) {
+                println!("{}", row(i));
+            }
+            if std::env::var("DUMP_PRIMS").is_ok() {
+                let mut seen = std::collections::BTreeMap::new();
+                for (i, c) in views.iter().enumerate() {
+                    let o = c.view.translation.vector;
+                    let r = ((o.x - poi.center.x).powi(2) + (o.y - poi.center.y).powi(2)).sqrt();
+                    let e = seen
+                        .entry(c.primitive.0)
+                        .or_insert((r, o.z, 0.0f64, 0usize));
+                    e.2 = e.2.max(gains[i]);
+                    e.3 += 1;
+                }
+                let mut rows: Vec<_> = seen.into_iter().collect();
+                rows.sort_by(|a, b| b.1 .2.total_cmp(&a.1 .2));
+                println!("-- primitives by best gain: id lat R z best n");
+                for (id, (r, z, g, n)) in rows.iter().take(60) {
+                    let (f, l, _) = self.shifts[id];
+                    println!(
+                        "   {id:4} fwd {f:+.3} lat {l:+.3} R {r:.3} z {z:.3} best {g:.0} n {n}"
+                    );
+                }
+            }
+            if std::env::var("DUMP_MAP").is_ok() {
+                // Gain of a level look-at view from camera positions on a grid.
+                println!(
+                    "-- gain map (k) of look-at views at z 0.55, rows y, cols x 0..4 step 0.1"
+                );
+                let mut y = 3.0;
+                while y > 1.4 {
+                    let mut line = format!("y {y:.2}:");
+                    for xi in 0..=40 {
+                        let x = xi as f64 * 0.1;
+                        let eye = nalgebra::Point3::new(x, y, 0.55);
+                        let d = poi.center - eye;
+                        let g = if d.norm() < 2.0 && d.norm() > 0.5 {
+                            let z = d.normalize();
+                            let xa = z.cross(&nalgebra::Vector3::z()).normalize();
+                            let ya = z.cross(&xa);
+                            let rot = nalgebra::UnitQuaternion::from_rotation_matrix(
+                                &nalgebra::Rotation3::from_basis_unchecked(&[xa, ya, z]),
+                            );
+                            let v = nalgebra::Isometry3::from_parts(eye.coords.into(), rot);
+                            self.inner.view_gain(ctx.map, poi, Behavior::Target, &v)
+                        } else {
+                            -1.0
+                        };
+                        if g < 0.0 {
+                            line.push_str("    .");
+                        } else {
+                            line.push_str(&format!("{:5.0}", g / 1000.0));
+                        }
+                    }
+                    println!("{line}");
+                    y -= 0.05;
+                }
+            }
+            // Per-ray breakdown of the two competitors.
+            let spheres = [*poi];
+            let stop = StopRule::OccupiedOrUnknownInside(&spheres);
+            let cfg = self.inner.config();
+            let k = cfg.virtual_intrinsics();
+            for (name, i) in [("best overall", idx[0]), ("best lean", lean[0])] {
+                let c = &views[i];
+                let mut buckets: std::collections::BTreeMap<String, (usize, f64)> =
+                    Default::default();
+                let origin = nalgebra::Point3::from(c.view.translation.vector);
+                for v in 0..k.height {
+                    for u in 0..k.width {
+                        let dir = c.view.rotation * k.pixel_ray(u, v).normalize();
+                        let ray = Ray { origin, dir };
+                        // Does the ray cross the sphere at all?
+                        let oc = origin - poi.center;
+                        let b = dir.dot(&oc);
+                        let disc = b * b - (oc.norm_squared() - poi.radius * poi.radius);
+                        if disc <= 0.0 || -b + disc.sqrt() <= 0.0 {
+                            continue;
+                        }
+                        let t_in = (-b - disc.sqrt()).max(0.0);
+                        let hit = ctx.map.cast(&ray, cfg.max_range, &stop);
+                        let p = origin + dir * hit.distance;
+                        let key = match hit.stop {
+                            RayStop::Unknown => "unknown".to_string(),
+                            RayStop::Occupied => {
+                                let cl = classify(&p);
+                                if cl == "other" {
+                                    format!(
+                                        "occupied other at ({:.1}, {:.1}, {:.1}) {}",
+                                        p.x,
+                                        p.y,
+                                        p.z,
+                                        if hit.distance < t_in {
+                                            "before sphere"
+                                        } else {
+                                            "in sphere"
+                                        }
+                                    )
+                                } else {
+                                    format!(
+                                        "occupied {} {}",
+                                        cl,
+                                        if hit.distance < t_in {
+                                            "before sphere"
+                                        } else {
+                                            "in sphere"
+                                        }
+                                    )
+                                }
+                            }
+                            RayStop::MaxRange => {
+                                if t_in >= cfg.max_range {
+                                    "max range before sphere".to_string()
+                                } else {
+                                    "max range (through known empty)".to_string()
+                                }
+                            }
+                            RayStop::LeftMap => "left map".to_string(),
+                        };
+                        let e = buckets.entry(key).or_default();
+                        e.0 += 1;
+                        if hit.stop == RayStop::Unknown {
+                            e.1 += hit.distance * hit.distance * cfg.pixel_weight();
+                        }
+                    }
+                }
+                println!("-- {name}: {}", row(i));
+                for (key, (n, g)) in buckets {
+                    println!("   {n:5} rays  {key}  gain {g:.0}");
+                }
+            }
+        }
+    }
+
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/scenario1.toml");
+    let (scene, world) = load_scene(&path).expect("scene loads");
+    let (model, library) = robot();
+    let standing = {
+        let mut ws = nbv::kin::KinWorkspace::default();
+        model
+            .camera_pose(&model.standing(), &mut ws)
+            .expect("FK of the standing posture")
+    };
+    let shifts: std::collections::HashMap<u32, (f64, f64, f64)> = library
+        .full
+        .iter()
+        .map(|p| {
+            let d = p.camera_in_feet.translation.vector - standing.translation.vector;
+            (p.id.0, (d.x, d.y, d.z))
+        })
+        .collect();
+    let mut opts = options(Method::Proposed);
+    if let Ok(s) = std::env::var("DUMP_FULL") {
+        if s == "1" {
+            opts.voxel_size = 0.011;
+            opts.capture_scale = 1.0;
+            opts.gain_size = (160, 120);
+        }
+    }
+    if std::env::var("DUMP_ITERS").is_err() {
+        opts.planner.max_iterations = 1;
+    }
+    let shifts_copy: std::collections::HashMap<u32, (f64, f64, f64)> = shifts.clone();
+    let gain = std::sync::Arc::new(Dump {
+        inner: nbv::scenario::paper_gain(&scene, &opts).expect("gain"),
+        shifts,
+        done: Mutex::new(false),
+        batch: Mutex::new(Vec::new()),
+        reach: nbv::nao::NaoReachability::new(model.clone(), library.clone())
+            .expect("reachability"),
+        target_calls: Mutex::new(0),
+    });
+    let r = nbv::scenario::run_scenario_with(
+        &scene,
+        world,
+        model,
+        library,
+        &opts,
+        ArcGain(gain.clone()),
+        &mut (),
+    )
+    .expect("the run completes");
+    let batch = gain.batch.lock().expect("dump lock").clone();
+    if let Some(first) = r.report.iterations.first() {
+        for ch in first.checks.iter().take(40) {
+            let c = &batch[ch.index];
+            let (f, l, _) = shifts_copy[&c.primitive.0];
+            println!(
+                "check prim {:4} fwd {f:+.3} lat {l:+.3} feet ({:.3}, {:.3}, {:+.3}) gain {:.0}: {:?}",
+                c.primitive.0, c.feet.x, c.feet.y, c.feet.theta, ch.gain, ch.outcome
+            );
+        }
+    }
+    for it in &r.report.iterations {
+        println!(
+            "iter {} {:?} best {:?} filtered {} checks {} outcome {:?} unknown {} chosen {:?}",
+            it.index,
+            it.behavior,
+            it.best_gain.map(|g| g.round()),
+            it.filtered,
+            it.checks.len(),
+            it.outcome,
+            it.unknown_poi_voxels,
+            it.chosen
+                .map(|c| (c.candidate.primitive.0, c.candidate.feet, c.gain.round()))
+        );
+    }
+    println!("termination {:?}", r.report.termination);
+    for it in r.report.nbvs() {
+        println!(
+            "chosen: {:?}",
+            it.chosen
+                .map(|c| (c.candidate.primitive, c.candidate.feet, c.gain))
+        );
+    }
 }
