@@ -26,6 +26,11 @@ FX = FY = 570.3422
 CX, CY = 319.5, 239.5
 MIN_R, MAX_R = 0.5, 3.5
 BOUNDS = [-3.0, -2.5, -0.1, 3.0, 2.5, 1.5]  # below the floor so that it can be meshed
+# The floor lies a third of a voxel off the sampling lattice: on a lattice
+# layer (z = 0) its samples have TSDF values of about 0 whose sign is
+# decided by pixel rounding, and the two libraries' meshes of it would
+# differ by chance rather than by method.
+FLOOR_Z = 0.004
 
 
 def scene_depth(pose):
@@ -43,7 +48,7 @@ def scene_depth(pose):
         t = np.minimum(t, tt)
 
     with np.errstate(divide="ignore", invalid="ignore"):
-        for axis, c in [(2, 0.0), (0, 2.9), (0, -2.9), (1, 2.4), (1, -2.4)]:
+        for axis, c in [(2, FLOOR_Z), (0, 2.9), (0, -2.9), (1, 2.4), (1, -2.4)]:
             upd((c - o[axis]) / d[..., axis])
         for lo, hi in [((1.0, -0.6, 0.0), (1.4, 0.2, 0.7)),
                        ((0.2, 0.6, 0.0), (0.8, 1.2, 0.3)),
@@ -157,16 +162,28 @@ def run_open3d(seq, vs, trunc_vox):
         _ = r["depth"]
         rtimes.append((time.perf_counter() - t0) * 1e3)
     t0 = time.perf_counter()
-    mesh = vbg.extract_triangle_mesh(weight_threshold=1.0).to_legacy()
+    # Open3D meshes voxels with weight > weight_threshold: 0.5 keeps every
+    # observed voxel (weight >= 1), the rule of nbv-tsdf's mesh.
+    mesh = vbg.extract_triangle_mesh(weight_threshold=0.5).to_legacy()
     mesh_ms = (time.perf_counter() - t0) * 1e3
     return float(np.median(times)), float(np.median(rtimes)), mesh, mesh_ms
 
 
+def surface_distances(points, mesh):
+    """Distance of each point to the nearest point of the mesh's surface."""
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(mesh))
+    q = o3c.Tensor(np.asarray(points, dtype=np.float32))
+    return scene.compute_distance(q).numpy().astype(float)
+
+
 def chamfer(a, b):
-    pa = o3d.geometry.PointCloud(a.vertices)
-    pb = o3d.geometry.PointCloud(b.vertices)
-    d1 = np.asarray(pa.compute_point_cloud_distance(pb))
-    d2 = np.asarray(pb.compute_point_cloud_distance(pa))
+    """Chamfer distance of two meshes: each mesh's vertices to the other's
+    surface (point-to-triangle, not vertex-to-vertex: surface nets put
+    vertices inside lattice cells, marching cubes on lattice edges, so even
+    identical surfaces have vertices about 0.7 voxel apart)."""
+    d1 = surface_distances(a.vertices, b)
+    d2 = surface_distances(b.vertices, a)
     return (float(d1.mean()), float(d2.mean()), float(np.median(d1)), float(np.median(d2)),
             d1, d2)
 
@@ -185,11 +202,20 @@ def main():
         generate(a.data, a.frames)
     seq = read_sequence(a.data)
     out = a.out or os.path.join(a.data, "out")
+    # Open3D samples the TSDF at integer multiples of the voxel size; nbv-tsdf
+    # at voxel centres, `bounds.min + (k + 0.5) voxel`. Shift nbv-tsdf's lower
+    # bounds so that both use the same lattice: otherwise a plane such as the
+    # floor at z = 0 falls on an Open3D lattice layer but between two of
+    # nbv-tsdf's, and at grazing angles the layer below it is observed
+    # (within the projective truncation) in one map and not in the other,
+    # so each mesh has floor the other lacks.
+    vs = a.voxel_size
+    bounds = [(np.round(b / vs) - 0.5) * vs for b in BOUNDS[:3]] + BOUNDS[3:]
     rust = {}
     for mode in ["band", "full"]:
         od = os.path.join(out, f"rust_{mode}")
         cmd = [a.fuse, a.data, "--voxel-size", str(a.voxel_size), "--trunc", str(a.trunc_voxels),
-               "--out", od, "--bounds=" + ",".join(map(str, BOUNDS)), "--min-range", str(MIN_R),
+               "--out", od, "--bounds=" + ",".join(f"{b:.9f}" for b in bounds), "--min-range", str(MIN_R),
                "--max-range", str(MAX_R), "--render"]
         if mode == "band":
             cmd.append("--band")

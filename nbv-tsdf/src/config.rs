@@ -22,10 +22,12 @@ pub struct TsdfConfig {
     /// (default 128, KinFu's). Between 1 and 65535.
     pub max_weight: f32,
     /// Carve free space along the whole ray from the camera to the surface
-    /// (default true). When false only the voxels within the truncation
-    /// band of a measured surface (`|sdf| <= truncation`) are updated (the
-    /// "near-surface band" of Open3D's `VoxelBlockGrid`); free space farther
-    /// from surfaces stays unknown.
+    /// (default true). When false only the blocks that the truncation band
+    /// of some pixel's surface (`|sdf| <= truncation`) overlaps are updated,
+    /// every voxel of them in front of its surface or within the truncation
+    /// behind it, as Open3D's `VoxelBlockGrid` and voxel hashing do (the
+    /// "near-surface" integration); free space in other blocks stays
+    /// unknown.
     pub carve_free_space: bool,
     /// For pixels with no return (0, NaN, negative, beyond the sensor's
     /// `max_range`): carve free space up to this z-depth, metres (default

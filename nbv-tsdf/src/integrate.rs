@@ -9,13 +9,17 @@
 //! `f_obs = min(sdf / truncation, 1)` and the running average
 //! `f <- (f w + f_obs) / (w + 1)`, `w <- min(w + 1, max_weight)`.
 //!
-//! Which voxels are visited: the frame is cut into 16 x 16 pixel tiles with
-//! their minimum and maximum depth; each block of the map inside the view
-//! frustum is projected (through its bounding sphere) onto the tiles, and it
-//! is updated when it can hold a voxel that some pixel carves (full carving:
-//! the block starts before the deepest depth of its tiles plus the
-//! truncation) or, in band mode, when it overlaps the truncation band of its
-//! tiles. Blocks are allocated in ascending index order and updated in
+//! Which blocks are visited. Full carving: the frame is cut into 16 x 16
+//! pixel tiles with their minimum and maximum depth; each block of the map
+//! inside the view frustum is projected (through its bounding sphere) onto
+//! the tiles, and it is updated when it can hold a voxel that some pixel
+//! carves (the block starts before the deepest depth of its tiles plus the
+//! truncation). A block that lies wholly in front of every surface of its
+//! tiles by more than the truncation takes `f_obs = 1` for all its voxels
+//! without projecting them (the same result, bit for bit). Band mode
+//! (`carve_free_space = false`, Open3D's near-surface integration): the
+//! blocks that some pixel's truncation band `[d - trunc, d + trunc]` along
+//! its ray overlaps, each updated whole. Blocks are allocated in ascending index order and updated in
 //! parallel, one rayon task per block, so the result is the same for any
 //! number of threads. A block that was allocated for the frame but received
 //! no observation is freed again.
@@ -82,8 +86,6 @@ struct Kernel<'a> {
     cx: f32,
     cy: f32,
     trunc: f32,
-    /// Band mode: update only voxels with `|sdf| <= trunc`.
-    band: bool,
     max_weight: u16,
     /// Camera-frame offset of one voxel step along grid x, y, z.
     step: [Vector3<f32>; 3],
@@ -411,7 +413,6 @@ impl TsdfVolume {
             cx: cx as f32,
             cy: cy as f32,
             trunc,
-            band,
             max_weight: self.cfg.max_weight.round() as u16,
             step: [
                 rf.column(0) * vs as f32,
@@ -521,7 +522,7 @@ fn mark_edges(depth: &[f32], w: usize, h: usize, trunc: f32, edge: &mut Vec<u8>)
     });
 }
 
-/// Updates one block (voxels with `sdf < -trunc` are skipped, and in band mode those with `sdf > trunc`); returns the number of voxels that changed.
+/// Updates one block (voxels with `sdf < -trunc` are skipped); returns the number of voxels that changed.
 fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usize; 3]) -> u32 {
     let mut changed = 0u32;
     let inv_trunc = 1.0 / k.trunc;
@@ -547,10 +548,7 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
                 let d = k.depth[pix];
                 let obs = if d > 0.0 {
                     let sdf = d - p.z;
-                    if sdf < -k.trunc
-                        || (sdf < 0.0 && k.edge[pix] != 0)
-                        || (k.band && sdf > k.trunc)
-                    {
+                    if sdf < -k.trunc || (sdf < 0.0 && k.edge[pix] != 0) {
                         continue;
                     }
                     (sdf * inv_trunc).min(1.0)

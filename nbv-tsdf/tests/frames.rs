@@ -167,7 +167,10 @@ fn full_carving_observes_far_more_free_space_than_the_band() {
     let q = Point3::new(1.5 + 0.02, 0.0, 0.25);
     assert_eq!(full.state(q), VoxelState::Occupied);
     assert_eq!(band.state(q), VoxelState::Occupied);
-    assert!(full.observed_voxels() > 5 * band.observed_voxels());
+    let (nf, nb) = (full.observed_voxels(), band.observed_voxels());
+    // The band updates whole blocks near the surfaces (Open3D's rule), full
+    // carving every block up to them: 2.6x here.
+    assert!(nf > 2 * nb, "full carving {nf} observed voxels, band {nb}");
     assert!(full.memory_bytes() > band.memory_bytes());
 }
 
