@@ -595,7 +595,9 @@ impl std::fmt::Debug for Session {
 }
 
 impl Session {
-    /// Connects to `url` (`tcp://HOST:PORT`) and authenticates.
+    /// Connects to `url` (`tcp://HOST:PORT`, or `tcps://HOST:PORT` with the
+    /// feature `tls`: see [`ClientConfig::tls`]) and authenticates with
+    /// [`ClientConfig::user`] / [`ClientConfig::token`] when given.
     pub fn connect(url: &str, config: ClientConfig) -> Result<Self, QiError> {
         let ep = Endpoint::parse(url)?;
         let url = ep.to_string();
