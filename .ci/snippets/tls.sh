@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # CI for the `tls` feature of nbv-nao (qi over TLS, NAOqi 2.9's tcps://):
-# lints it and runs the nbv-nao tests with it, the libqi fake NAOqi required
+# lints and documents it and runs the nbv-nao tests with it, the libqi fake NAOqi required
 # (its TLS front is Python's ssl module; test certificates come from the
 # `openssl` command). Run from the repo root after .ci/setup (which makes the
 # .venv-qi venv); idempotent, about 2 minutes on 2 cores when the default
@@ -14,5 +14,7 @@ fi
 bash .ci/snippets/qi.sh
 echo "== cargo clippy -p nbv-nao --features tls"
 cargo clippy -p nbv-nao --all-targets --features tls -- -D warnings
+echo "== cargo doc -p nbv-nao --features tls"
+RUSTDOCFLAGS="-D warnings" cargo doc -p nbv-nao --no-deps --features tls --quiet
 echo "== nbv-nao tests with --features tls (libqi required)"
 NBV_REQUIRE_QI=1 cargo test -p nbv-nao --release --features tls
