@@ -255,15 +255,16 @@ impl TsdfVolume {
                     } else {
                         (-1.0, w as f64, -1.0, h as f64)
                     };
-                    let ui0 = (u0 + 0.5).floor().max(0.0);
-                    let ui1 = (u1 + 0.5).floor().min(w as f64 - 1.0);
-                    let vi0 = (v0 + 0.5).floor().max(0.0);
-                    let vi1 = (v1 + 0.5).floor().min(h as f64 - 1.0);
-                    if ui0 > ui1 || vi0 > vi1 {
+                    // Pixel range floor(u + 0.5) clamped to the image (the
+                    // truncating casts are floors for values >= 0; no libm).
+                    let (uf0, uf1, vf0, vf1) = (u0 + 0.5, u1 + 0.5, v0 + 0.5, v1 + 0.5);
+                    if !(uf1 >= 0.0 && vf1 >= 0.0 && uf0 < w as f64 && vf0 < h as f64) {
                         continue;
                     }
-                    let (tx0, tx1) = (ui0 as usize / TILE, ui1 as usize / TILE);
-                    let (ty0, ty1) = (vi0 as usize / TILE, vi1 as usize / TILE);
+                    let (ui0, ui1) = (uf0.max(0.0) as usize, (uf1 as usize).min(w - 1));
+                    let (vi0, vi1) = (vf0.max(0.0) as usize, (vf1 as usize).min(h - 1));
+                    let (tx0, tx1) = (ui0 / TILE, ui1 / TILE);
+                    let (ty0, ty1) = (vi0 / TILE, vi1 / TILE);
                     let mut agg = [f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
                     let mut full = true;
                     for ty in ty0..=ty1 {
@@ -317,42 +318,55 @@ impl TsdfVolume {
             }
             let marks = &scratch.marks;
             let depth = &scratch.depth;
-            let cam_o = frame.pose.translation.vector;
-            let rot = frame.pose.rotation.to_rotation_matrix().into_inner();
+            // In block units: the camera centre, and each pixel's ray
+            // R (x, y, 1) as the row's ray at u = 0 plus u steps along x.
             let inv_b = 1.0 / bsize;
-            let pad = 0.5 * vs;
+            let rot = frame.pose.rotation.to_rotation_matrix().into_inner();
+            let cam_b = (frame.pose.translation.vector - origin) * inv_b;
+            let du = rot.column(0) * (inv_b / fx);
+            let pad = 0.5 * vs * inv_b;
             let tr = trunc as f64;
             (0..h).into_par_iter().for_each(|v| {
+                let row0 = rot * Vector3::new(-cx / fx, (v as f64 - cy) / fy, 1.0) * inv_b;
+                let mut last = ([usize::MAX; 3], [0usize; 3]);
                 for u in 0..w {
                     let d = depth[v * w + u];
                     if d <= 0.0 {
                         continue;
                     }
-                    let ray = rot * intr.pixel_ray(u, v);
-                    let a = cam_o + ray * (d as f64 - tr);
-                    let b = cam_o + ray * (d as f64 + tr);
+                    let ray = row0 + du * u as f64;
+                    let a = cam_b + ray * (d as f64 - tr);
+                    let b = cam_b + ray * (d as f64 + tr);
                     let mut lo = [0usize; 3];
                     let mut hi = [0usize; 3];
                     let mut inside = true;
                     for ax in 0..3 {
-                        let l = ((a[ax].min(b[ax]) - pad - origin[ax]) * inv_b).floor();
-                        let r = ((a[ax].max(b[ax]) + pad - origin[ax]) * inv_b).floor();
-                        let n = bdims[ax] as f64;
-                        if r < 0.0 || l >= n {
+                        // Block range floor(l) ..= floor(r), clamped (the
+                        // truncating casts are floors for values >= 0).
+                        let l = a[ax].min(b[ax]) - pad;
+                        let r = a[ax].max(b[ax]) + pad;
+                        let n = bdims[ax];
+                        if !(r >= 0.0 && l < n as f64) {
                             inside = false;
                             break;
                         }
                         lo[ax] = l.max(0.0) as usize;
-                        hi[ax] = r.min(n - 1.0) as usize;
+                        hi[ax] = (r as usize).min(n - 1);
                     }
-                    if !inside {
+                    // Neighbouring pixels mostly mark the blocks just marked.
+                    if !inside || (lo, hi) == last {
                         continue;
                     }
+                    last = (lo, hi);
                     for bk in lo[2]..=hi[2] {
                         for bj in lo[1]..=hi[1] {
                             for bi in lo[0]..=hi[0] {
-                                marks[(bk * bdims[1] + bj) * bdims[0] + bi]
-                                    .store(1, Ordering::Relaxed);
+                                // Read first: a store would bounce the
+                                // cache line between the threads.
+                                let m = &marks[(bk * bdims[1] + bj) * bdims[0] + bi];
+                                if m.load(Ordering::Relaxed) == 0 {
+                                    m.store(1, Ordering::Relaxed);
+                                }
                             }
                         }
                     }
@@ -571,6 +585,14 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
 /// of the truncation, `[-1, 1]`); returns whether the voxel changed.
 #[inline(always)]
 fn fuse_voxel(vox: &mut Voxel, obs: f32, max_weight: u16) -> bool {
+    if obs == 1.0 && vox.tsdf == TSDF_SCALE as i16 && vox.weight > 0 {
+        // (1 w + 1) / (w + 1) = 1, which the average below rounds back to
+        // 32767 (tested): only the weight moves, without the division.
+        let nw = vox.weight.saturating_add(1).min(max_weight);
+        let changed = nw != vox.weight;
+        vox.weight = nw;
+        return changed;
+    }
     let w0 = vox.weight as f32;
     let f = (vox.tsdf as f32 * (1.0 / TSDF_SCALE) * w0 + obs) / (w0 + 1.0);
     let q = round_to_i16(f * TSDF_SCALE);
@@ -672,6 +694,34 @@ mod tests {
             * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.3)
             * level;
         Isometry3::from_parts(eye.coords.into(), rot)
+    }
+
+    /// The shortcut of `fuse_voxel` for a free voxel observed free again
+    /// gives what the running average gives, for every weight.
+    #[test]
+    fn saturated_free_shortcut_equals_the_average() {
+        for w in 1..=u16::MAX {
+            let v = super::Voxel {
+                tsdf: 32767,
+                weight: w,
+            };
+            let w0 = w as f32;
+            let f = (v.tsdf as f32 * (1.0 / super::TSDF_SCALE) * w0 + 1.0) / (w0 + 1.0);
+            assert_eq!(
+                super::round_to_i16(f * super::TSDF_SCALE),
+                32767,
+                "weight {w}"
+            );
+            let mut a = v;
+            super::fuse_voxel(&mut a, 1.0, u16::MAX);
+            assert_eq!(
+                a,
+                super::Voxel {
+                    tsdf: 32767,
+                    weight: w.saturating_add(1)
+                }
+            );
+        }
     }
 
     /// The free-space path (blocks wholly in front of every surface get
