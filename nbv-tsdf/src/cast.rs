@@ -351,6 +351,9 @@ impl TsdfVolume {
                 } else {
                     // Into the cube, to the voxel where a sphere interval
                     // starts; the distance is that voxel's entry.
+                    if until as f64 >= t1 {
+                        return at_end(t1);
+                    }
                     if until > tmax {
                         return at_end(until as f64);
                     }

@@ -3,7 +3,12 @@
 //! voxels), then the zero crossing of the trilinearly interpolated TSDF just
 //! before the first occupied voxel gives the surface's depth.
 
-use crate::volume::{voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, NO_BLOCK};
+use crate::volume::{
+    voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, HAS_OCCUPIED, NO_BLOCK,
+};
+
+/// Side of the range map's pixel tiles.
+const RANGE_TILE: usize = 8;
 use nbv_core::nalgebra::{Isometry3, Point3};
 use nbv_core::{CameraIntrinsics, DepthImage, Ray, RayStop, StopRule};
 use rayon::prelude::*;
@@ -79,6 +84,12 @@ impl TsdfVolume {
     /// Renders a z-depth image (metres; 0 = no surface) of the fused surface
     /// seen from camera pose `pose` (`W_T_C`, optical frame) with intrinsics
     /// `intr`, up to `intr.max_range`. Parallel over rows; thread-safe.
+    ///
+    /// Like Open3D's range map, the blocks holding occupied voxels are first
+    /// projected onto 8 x 8 pixel tiles; each ray starts at the nearest
+    /// z-depth of its tile's blocks, less a voxel, since no occupied voxel
+    /// lies before it. The image is the one a march from the camera gives
+    /// (tested against [`TsdfVolume::surface_along`]).
     pub fn render_depth(&self, pose: &Isometry3<f64>, intr: &CameraIntrinsics) -> DepthImage {
         let (w, h) = (intr.width, intr.height);
         let mut img = DepthImage {
@@ -89,15 +100,23 @@ impl TsdfVolume {
         if w == 0 || h == 0 || !nbv_core::geom::isometry_is_finite(pose) {
             return img;
         }
+        let near = self.range_map(pose, intr);
+        let tw = w.div_ceil(RANGE_TILE);
         let origin = Point3::from(pose.translation.vector);
+        let vs = self.cfg.voxel_size;
         img.data.par_chunks_mut(w).enumerate().for_each(|(v, row)| {
             for (u, out) in row.iter_mut().enumerate() {
+                let z0 = near[(v / RANGE_TILE) * tw + u / RANGE_TILE];
+                if z0 == f32::INFINITY || z0 as f64 > intr.max_range {
+                    continue; // no occupied block projects here
+                }
                 let dc = intr.pixel_ray(u, v);
                 let norm = dc.norm();
                 let dir = pose.rotation * (dc / norm);
                 let ray = Ray { origin, dir };
                 let max = intr.max_range * norm;
-                if let Some(t) = self.surface_along(&ray, max) {
+                let begin = (z0 as f64 * norm - vs).max(0.0);
+                if let Some(t) = self.surface_from(&ray, begin, max) {
                     *out = (t / norm) as f32;
                 }
             }
@@ -105,13 +124,95 @@ impl TsdfVolume {
         img
     }
 
+    /// Per 8 x 8 pixel tile, the nearest camera z-depth (metres) of the
+    /// bounding spheres of the blocks that hold occupied voxels and project
+    /// onto it; 0 where such a block reaches behind the camera's plane,
+    /// infinity where none projects.
+    fn range_map(&self, pose: &Isometry3<f64>, intr: &CameraIntrinsics) -> Vec<f32> {
+        let (w, h) = (intr.width, intr.height);
+        let (tw, th) = (w.div_ceil(RANGE_TILE), h.div_ceil(RANGE_TILE));
+        let mut near = vec![f32::INFINITY; tw * th];
+        let cam = pose.inverse();
+        let bsize = self.cfg.voxel_size * BLOCK_SIDE as f64;
+        let radius = 3f64.sqrt() * 0.5 * bsize;
+        for &b in &self.block_coord {
+            let b = b as usize;
+            if self.summary[b] & HAS_OCCUPIED == 0 {
+                continue;
+            }
+            let bc = self.block_coords(b);
+            let cw = Point3::from(
+                self.origin
+                    + nbv_core::nalgebra::Vector3::new(
+                        (bc[0] as f64 + 0.5) * bsize,
+                        (bc[1] as f64 + 0.5) * bsize,
+                        (bc[2] as f64 + 0.5) * bsize,
+                    ),
+            );
+            let c = cam * cw;
+            let (zmin, zmax) = (c.z - radius, c.z + radius);
+            if zmax <= 0.0 {
+                continue;
+            }
+            let (u0, u1, v0, v1, z) = if zmin > 1e-3 {
+                let xs = [
+                    (c.x - radius) / zmin,
+                    (c.x - radius) / zmax,
+                    (c.x + radius) / zmin,
+                    (c.x + radius) / zmax,
+                ];
+                let ys = [
+                    (c.y - radius) / zmin,
+                    (c.y - radius) / zmax,
+                    (c.y + radius) / zmin,
+                    (c.y + radius) / zmax,
+                ];
+                let mn = |a: [f64; 4]| a.iter().copied().fold(f64::INFINITY, f64::min);
+                let mx = |a: [f64; 4]| a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                (
+                    intr.fx * mn(xs) + intr.cx,
+                    intr.fx * mx(xs) + intr.cx,
+                    intr.fy * mn(ys) + intr.cy,
+                    intr.fy * mx(ys) + intr.cy,
+                    zmin as f32,
+                )
+            } else {
+                (-1.0, w as f64, -1.0, h as f64, 0.0)
+            };
+            // Pixels floor(u + 0.5) in range, one pixel of margin.
+            let (uf0, uf1, vf0, vf1) = (u0 - 0.5, u1 + 1.5, v0 - 0.5, v1 + 1.5);
+            if !(uf1 >= 0.0 && vf1 >= 0.0 && uf0 < w as f64 && vf0 < h as f64) {
+                continue;
+            }
+            let (ui0, ui1) = (uf0.max(0.0) as usize, (uf1 as usize).min(w - 1));
+            let (vi0, vi1) = (vf0.max(0.0) as usize, (vf1 as usize).min(h - 1));
+            for ty in vi0 / RANGE_TILE..=vi1 / RANGE_TILE {
+                for t in &mut near[ty * tw + ui0 / RANGE_TILE..=ty * tw + ui1 / RANGE_TILE] {
+                    *t = t.min(z);
+                }
+            }
+        }
+        near
+    }
+
     /// Distance along a unit ray to the first zero crossing of the fused
     /// surface, metres; `None` when it hits nothing within `max_range`.
     pub fn surface_along(&self, ray: &Ray, max_range: f64) -> Option<f64> {
-        let hit = self.cast_ray(ray, max_range, &StopRule::Occupied);
+        self.surface_from(ray, 0.0, max_range)
+    }
+
+    /// [`TsdfVolume::surface_along`] for a ray known to meet no occupied
+    /// voxel before `begin` (metres along it).
+    fn surface_from(&self, ray: &Ray, begin: f64, max_range: f64) -> Option<f64> {
+        let start = Ray {
+            origin: ray.at(begin),
+            dir: ray.dir,
+        };
+        let mut hit = self.cast_ray(&start, max_range - begin, &StopRule::Occupied);
         if hit.stop != RayStop::Occupied {
             return None;
         }
+        hit.distance += begin;
         let vs = self.cfg.voxel_size;
         // The crossing lies within about a voxel of the entry into the first
         // occupied voxel: bracket it with samples half a voxel apart,

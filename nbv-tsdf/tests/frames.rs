@@ -272,3 +272,40 @@ fn paper_map_fits_the_memory_budget() {
         "a fully observed paper map costs {full} bytes"
     );
 }
+
+/// `render_depth` starts each ray at its tile's range-map depth; the image
+/// is the one of marching every ray from the camera (`surface_along`), also
+/// from poses inside the scene and with blocks behind the camera.
+#[test]
+fn range_map_rendering_equals_marching_from_the_camera() {
+    let map = fused(cfg());
+    let k = intr(160, 120);
+    let mut views = poses();
+    views.push(look_at(Point3::new(1.2, 0.0, 0.3), Point3::new(0.8, -0.3, 0.0)));
+    views.push(look_at(Point3::new(0.9, 0.6, 0.4), Point3::new(1.0, 0.2, 0.3)));
+    let mut surfaces = 0;
+    for (i, pose) in views.iter().enumerate() {
+        let img = map.render_depth(pose, &k);
+        let o = Point3::from(pose.translation.vector);
+        for v in 0..k.height {
+            for u in 0..k.width {
+                let dc = k.pixel_ray(u, v);
+                let n = dc.norm();
+                let ray = nbv_core::Ray {
+                    origin: o,
+                    dir: pose.rotation * (dc / n),
+                };
+                let want = map
+                    .surface_along(&ray, k.max_range * n)
+                    .map_or(0.0, |t| (t / n) as f32);
+                let got = img.data[v * k.width + u];
+                assert!(
+                    (got - want).abs() < 1e-5,
+                    "view {i} pixel ({u}, {v}): range map {got}, march {want}"
+                );
+                surfaces += (want > 0.0) as usize;
+            }
+        }
+    }
+    assert!(surfaces > 40_000, "{surfaces} surface pixels");
+}
