@@ -76,6 +76,62 @@ fn argmin3(t: &[f32; 3]) -> usize {
     }
 }
 
+/// Where the ray `o + t d` (`inv` = 1 / d, `step` its signs) leaves the
+/// cube of `side` voxels at cube coordinates `cube`, and across which axis.
+#[inline(always)]
+fn cube_exit(
+    o: &[f32; 3],
+    inv: &[f32; 3],
+    step: &[i32; 3],
+    cube: [i32; 3],
+    side: i32,
+) -> (f32, usize) {
+    let mut texit = f32::INFINITY;
+    let mut ax = 0usize;
+    for a in 0..3 {
+        if step[a] == 0 {
+            continue;
+        }
+        let face = if step[a] > 0 {
+            (cube[a] + 1) * side
+        } else {
+            cube[a] * side
+        };
+        let tt = (face as f32 - o[a]) * inv[a];
+        if tt < texit {
+            texit = tt;
+            ax = a;
+        }
+    }
+    (texit, ax)
+}
+
+/// How far a cube with summary `s`, which the ray crosses over
+/// `[t, texit]`, can be skipped under `stop`: `texit` (all of it), less (up
+/// to the next sphere interval), or `t` (not at all).
+#[inline(always)]
+fn skip_to(stop: &StopRule<'_>, spans: &[Span], s: u8, t: f32, texit: f32) -> f32 {
+    if s & HAS_OCCUPIED != 0 {
+        return t;
+    }
+    if s & HAS_UNKNOWN == 0 {
+        return texit;
+    }
+    match stop {
+        StopRule::Occupied => texit,
+        StopRule::OccupiedOrUnknown => t,
+        StopRule::OccupiedOrUnknownInside(_) => {
+            let mut until = texit;
+            for sp in spans {
+                if sp.outer.1 > t && sp.outer.0 < until {
+                    until = sp.outer.0;
+                }
+            }
+            until.max(t)
+        }
+    }
+}
+
 impl TsdfVolume {
     /// The spans of `spheres` along the ray `o + t d` (grid units).
     fn sphere_spans(&self, o: [f64; 3], d: [f64; 3], spheres: &[Sphere], out: &mut [Span]) {
@@ -130,9 +186,14 @@ impl TsdfVolume {
         if !(n.is_finite() && n > 0.0 && ray.origin.iter().all(|v| v.is_finite())) {
             return left(0.0);
         }
-        let dir = ray.dir / n;
+        let dir = if (n - 1.0).abs() < 1e-12 {
+            ray.dir
+        } else {
+            ray.dir / n
+        };
         // Grid-unit origin and the slab test against [0, dims].
-        let o64 = (ray.origin.coords - self.origin) / vs;
+        let inv_vs = 1.0 / vs;
+        let o64 = (ray.origin.coords - self.origin) * inv_vs;
         let mut t0 = f64::NEG_INFINITY;
         let mut t1 = f64::INFINITY;
         for a in 0..3 {
@@ -142,7 +203,8 @@ impl TsdfVolume {
                     return left(0.0);
                 }
             } else {
-                let (mut ta, mut tb) = ((0.0 - oa) / da, (na - oa) / da);
+                let inv = 1.0 / da;
+                let (mut ta, mut tb) = (-oa * inv, (na - oa) * inv);
                 if ta > tb {
                     std::mem::swap(&mut ta, &mut tb);
                 }
@@ -150,7 +212,7 @@ impl TsdfVolume {
                 t1 = t1.min(tb);
             }
         }
-        let tmax64 = max_range / vs;
+        let tmax64 = max_range * inv_vs;
         if t1 <= t0.max(0.0) {
             return left(0.0);
         }
@@ -248,52 +310,8 @@ impl TsdfVolume {
             next_boundary(&idx, 1),
             next_boundary(&idx, 2),
         ];
-        // Where the ray leaves a cube of `side` voxels at cube coordinates
-        // `cube`, and across which axis.
-        let cube_exit = |cube: [i32; 3], side: i32| -> (f32, usize) {
-            let mut texit = f32::INFINITY;
-            let mut ax = 0usize;
-            for a in 0..3 {
-                if step[a] == 0 {
-                    continue;
-                }
-                let face = if step[a] > 0 {
-                    (cube[a] + 1) * side
-                } else {
-                    cube[a] * side
-                };
-                let tt = (face as f32 - o[a]) * inv[a];
-                if tt < texit {
-                    texit = tt;
-                    ax = a;
-                }
-            }
-            (texit, ax)
-        };
-        // How far a cube with summary `s`, which the ray crosses over
-        // [t, texit], can be skipped: `texit` (all of it), less (up to the
-        // next sphere interval), or `t` (not at all).
-        let skip_to = |s: u8, t: f32, texit: f32| -> f32 {
-            if s & HAS_OCCUPIED != 0 {
-                return t;
-            }
-            if s & HAS_UNKNOWN == 0 {
-                return texit;
-            }
-            match stop {
-                StopRule::Occupied => texit,
-                StopRule::OccupiedOrUnknown => t,
-                StopRule::OccupiedOrUnknownInside(_) => {
-                    let mut until = texit;
-                    for sp in spans {
-                        if sp.outer.1 > t && sp.outer.0 < until {
-                            until = sp.outer.0;
-                        }
-                    }
-                    until.max(t)
-                }
-            }
-        };
+        let cube_exit = |cube: [i32; 3], side: i32| cube_exit(&o, &inv, &step, cube, side);
+        let skip_to = |s: u8, t: f32, texit: f32| skip_to(stop, spans, s, t, texit);
 
         loop {
             if t > tmax {
@@ -313,14 +331,21 @@ impl TsdfVolume {
             ];
             let sl =
                 (sb[2] as usize * self.sdims[1] + sb[1] as usize) * self.sdims[0] + sb[0] as usize;
+            // A cube with occupied voxels is never skipped: its exit is not
+            // even computed.
             let mut jump = None;
-            let (texit, ax) = cube_exit(sb, SUPER_VOXELS);
-            let until = skip_to(self.super_summary[sl], t, texit);
-            if until > t {
-                jump = Some((sb, SUPER_VOXELS, texit, ax, until));
-            } else {
+            let ss = self.super_summary[sl];
+            if ss & HAS_OCCUPIED == 0 {
+                let (texit, ax) = cube_exit(sb, SUPER_VOXELS);
+                let until = skip_to(ss, t, texit);
+                if until > t {
+                    jump = Some((sb, SUPER_VOXELS, texit, ax, until));
+                }
+            }
+            let bs = self.summary[bl];
+            if jump.is_none() && bs & HAS_OCCUPIED == 0 {
                 let (texit, ax) = cube_exit(b, BLOCK_SIDE as i32);
-                let until = skip_to(self.summary[bl], t, texit);
+                let until = skip_to(bs, t, texit);
                 if until > t {
                     jump = Some((b, BLOCK_SIDE as i32, texit, ax, until));
                 }
