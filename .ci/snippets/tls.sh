@@ -8,8 +8,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 if ! command -v openssl >/dev/null 2>&1; then
-    echo "tls.sh: the qi TLS tests make their certificates with the openssl command: apt-get install openssl" >&2
-    exit 1
+    # The qi TLS tests make their certificates with the openssl command.
+    SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+    if command -v apt-get >/dev/null 2>&1; then
+        $SUDO apt-get update -qq >/dev/null && $SUDO apt-get install -y -qq openssl >/dev/null
+    fi
+    if ! command -v openssl >/dev/null 2>&1; then
+        echo "tls.sh: the qi TLS tests need the openssl command: apt-get install openssl" >&2
+        exit 1
+    fi
 fi
 bash .ci/snippets/qi.sh
 echo "== cargo clippy -p nbv-nao --features tls"

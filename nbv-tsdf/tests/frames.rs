@@ -281,8 +281,14 @@ fn range_map_rendering_equals_marching_from_the_camera() {
     let map = fused(cfg());
     let k = intr(160, 120);
     let mut views = poses();
-    views.push(look_at(Point3::new(1.2, 0.0, 0.3), Point3::new(0.8, -0.3, 0.0)));
-    views.push(look_at(Point3::new(0.9, 0.6, 0.4), Point3::new(1.0, 0.2, 0.3)));
+    views.push(look_at(
+        Point3::new(1.2, 0.0, 0.3),
+        Point3::new(0.8, -0.3, 0.0),
+    ));
+    views.push(look_at(
+        Point3::new(0.9, 0.6, 0.4),
+        Point3::new(1.0, 0.2, 0.3),
+    ));
     let mut surfaces = 0;
     for (i, pose) in views.iter().enumerate() {
         let img = map.render_depth(pose, &k);
