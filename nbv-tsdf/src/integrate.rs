@@ -227,34 +227,11 @@ impl TsdfVolume {
                             bk as f64 * bsize + half,
                         );
                     let c = r_cw * cw + t_cw;
-                    let (zmin, zmax) = (c.z - radius, c.z + radius);
-                    if zmax <= 0.0 {
+                    let Some(fp) = crate::footprint::sphere_footprint(&c, radius, intr) else {
                         continue;
-                    }
-                    let (u0, u1, v0, v1) = if zmin > 1e-3 {
-                        let us = [
-                            (c.x - radius) / zmin,
-                            (c.x - radius) / zmax,
-                            (c.x + radius) / zmin,
-                            (c.x + radius) / zmax,
-                        ];
-                        let vv = [
-                            (c.y - radius) / zmin,
-                            (c.y - radius) / zmax,
-                            (c.y + radius) / zmin,
-                            (c.y + radius) / zmax,
-                        ];
-                        let mn = |a: [f64; 4]| a.iter().copied().fold(f64::INFINITY, f64::min);
-                        let mx = |a: [f64; 4]| a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                        (
-                            fx * mn(us) + cx,
-                            fx * mx(us) + cx,
-                            fy * mn(vv) + cy,
-                            fy * mx(vv) + cy,
-                        )
-                    } else {
-                        (-1.0, w as f64, -1.0, h as f64)
                     };
+                    let (u0, u1, v0, v1) = (fp.u0, fp.u1, fp.v0, fp.v1);
+                    let (zmin, zmax) = (fp.zmin, fp.zmax);
                     // Pixel range floor(u + 0.5) clamped to the image (the
                     // truncating casts are floors for values >= 0; no libm).
                     let (uf0, uf1, vf0, vf1) = (u0 + 0.5, u1 + 0.5, v0 + 0.5, v1 + 0.5);

@@ -64,6 +64,7 @@
 mod cast;
 mod config;
 mod error;
+mod footprint;
 mod ground;
 mod integrate;
 mod mesh;

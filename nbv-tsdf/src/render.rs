@@ -149,36 +149,12 @@ impl TsdfVolume {
                         (bc[2] as f64 + 0.5) * bsize,
                     ),
             );
-            let c = cam * cw;
-            let (zmin, zmax) = (c.z - radius, c.z + radius);
-            if zmax <= 0.0 {
+            let Some(fp) = crate::footprint::sphere_footprint(&(cam * cw).coords, radius, intr)
+            else {
                 continue;
-            }
-            let (u0, u1, v0, v1, z) = if zmin > 1e-3 {
-                let xs = [
-                    (c.x - radius) / zmin,
-                    (c.x - radius) / zmax,
-                    (c.x + radius) / zmin,
-                    (c.x + radius) / zmax,
-                ];
-                let ys = [
-                    (c.y - radius) / zmin,
-                    (c.y - radius) / zmax,
-                    (c.y + radius) / zmin,
-                    (c.y + radius) / zmax,
-                ];
-                let mn = |a: [f64; 4]| a.iter().copied().fold(f64::INFINITY, f64::min);
-                let mx = |a: [f64; 4]| a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                (
-                    intr.fx * mn(xs) + intr.cx,
-                    intr.fx * mx(xs) + intr.cx,
-                    intr.fy * mn(ys) + intr.cy,
-                    intr.fy * mx(ys) + intr.cy,
-                    zmin as f32,
-                )
-            } else {
-                (-1.0, w as f64, -1.0, h as f64, 0.0)
             };
+            let (u0, u1, v0, v1) = (fp.u0, fp.u1, fp.v0, fp.v1);
+            let z = if fp.near { 0.0 } else { fp.zmin as f32 };
             // Pixels floor(u + 0.5) in range, one pixel of margin.
             let (uf0, uf1, vf0, vf1) = (u0 - 0.5, u1 + 1.5, v0 - 0.5, v1 + 1.5);
             if !(uf1 >= 0.0 && vf1 >= 0.0 && uf0 < w as f64 && vf0 < h as f64) {

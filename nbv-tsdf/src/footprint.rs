@@ -1,0 +1,70 @@
+//! The image footprint of a block's bounding sphere: the block culling of
+//! integration and the range map of depth rendering.
+
+use nbv_core::nalgebra::Vector3;
+use nbv_core::CameraIntrinsics;
+
+/// Where a sphere projects into an image: continuous pixel coordinates
+/// (pixel centres at integers) and the sphere's camera z-depth range,
+/// metres. Conservative: every point of the sphere projects inside.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Footprint {
+    pub u0: f64,
+    pub u1: f64,
+    pub v0: f64,
+    pub v1: f64,
+    pub zmin: f64,
+    pub zmax: f64,
+    /// The sphere reaches within 1 mm of the camera plane: the bounds are
+    /// the whole image.
+    pub near: bool,
+}
+
+/// The footprint of the sphere of `radius` metres centred at `c` (camera
+/// optical frame); `None` when it lies wholly behind the camera.
+#[inline]
+pub(crate) fn sphere_footprint(
+    c: &Vector3<f64>,
+    radius: f64,
+    k: &CameraIntrinsics,
+) -> Option<Footprint> {
+    let (zmin, zmax) = (c.z - radius, c.z + radius);
+    if zmax <= 0.0 {
+        return None;
+    }
+    if zmin <= 1e-3 {
+        return Some(Footprint {
+            u0: -1.0,
+            u1: k.width as f64,
+            v0: -1.0,
+            v1: k.height as f64,
+            zmin,
+            zmax,
+            near: true,
+        });
+    }
+    // x / z over the sphere's box is extreme at its corners (z > 0).
+    let xs = [
+        (c.x - radius) / zmin,
+        (c.x - radius) / zmax,
+        (c.x + radius) / zmin,
+        (c.x + radius) / zmax,
+    ];
+    let ys = [
+        (c.y - radius) / zmin,
+        (c.y - radius) / zmax,
+        (c.y + radius) / zmin,
+        (c.y + radius) / zmax,
+    ];
+    let mn = |a: [f64; 4]| a.iter().copied().fold(f64::INFINITY, f64::min);
+    let mx = |a: [f64; 4]| a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Some(Footprint {
+        u0: k.fx * mn(xs) + k.cx,
+        u1: k.fx * mx(xs) + k.cx,
+        v0: k.fy * mn(ys) + k.cy,
+        v1: k.fy * mx(ys) + k.cy,
+        zmin,
+        zmax,
+        near: false,
+    })
+}
