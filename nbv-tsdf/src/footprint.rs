@@ -68,3 +68,25 @@ pub(crate) fn sphere_footprint(
         near: false,
     })
 }
+
+impl Footprint {
+    /// The pixels `floor(u + 0.5)`, `floor(v + 0.5)` the footprint covers,
+    /// widened by `margin` pixels on every side and clamped to a `w` x `h`
+    /// image, as `[u0, u1, v0, v1]` (inclusive); `None` when it misses the
+    /// image. The truncating casts are floors for the values `>= 0` they
+    /// see (no libm call).
+    #[inline]
+    pub fn pixels(&self, w: usize, h: usize, margin: f64) -> Option<[usize; 4]> {
+        let (lo, hi) = (0.5 - margin, 0.5 + margin);
+        let (uf0, uf1, vf0, vf1) = (self.u0 + lo, self.u1 + hi, self.v0 + lo, self.v1 + hi);
+        if !(uf1 >= 0.0 && vf1 >= 0.0 && uf0 < w as f64 && vf0 < h as f64) {
+            return None;
+        }
+        Some([
+            uf0.max(0.0) as usize,
+            (uf1 as usize).min(w - 1),
+            vf0.max(0.0) as usize,
+            (vf1 as usize).min(h - 1),
+        ])
+    }
+}

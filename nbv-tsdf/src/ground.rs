@@ -171,32 +171,11 @@ impl TsdfVolume {
         flags
     }
 
+    /// The parameters' own check, which covers every free and blind region
+    /// (finite, non-negative size).
     fn check_params(&self, p: &GroundMapParams) -> Result<(), MapError> {
         p.validate()
-            .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
-        for r in p.free_regions.iter().chain(&p.blind_regions) {
-            let ok = match r {
-                FreeRegion::Cylinder {
-                    center,
-                    radius,
-                    z_min,
-                    z_max,
-                } => {
-                    center.x.is_finite()
-                        && center.y.is_finite()
-                        && radius.is_finite()
-                        && z_min.is_finite()
-                        && z_max.is_finite()
-                }
-                FreeRegion::Box(b) => b.min.iter().chain(b.max.iter()).all(|v| v.is_finite()),
-            };
-            if !ok {
-                return Err(MapError::InvalidParameter(format!(
-                    "free region {r:?} has a non-finite coordinate"
-                )));
-            }
-        }
-        Ok(())
+            .map_err(|e| MapError::InvalidParameter(e.to_string()))
     }
 
     /// Cell counts of the 2D grid over the map's xy extent at cell `cell`.

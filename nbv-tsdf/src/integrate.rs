@@ -57,10 +57,8 @@ pub(crate) struct IntegrateScratch {
     touched: Vec<usize>,
     /// Tests only: update every block with the projecting kernel.
     pub(crate) no_free_path: bool,
-    /// Blocks of the last frame updated by the free-space path.
-    pub(crate) free_blocks: usize,
     /// Per entry of `touched`: wholly in carved free space.
-    touched_free: Vec<bool>,
+    pub(crate) touched_free: Vec<bool>,
     /// Slot -> block linear index if touched this frame, else `NO_BLOCK`.
     slot_mark: Vec<u32>,
     /// Band mode: per block of the grid, whether a pixel's band touches it.
@@ -232,14 +230,9 @@ impl TsdfVolume {
                     };
                     let (u0, u1, v0, v1) = (fp.u0, fp.u1, fp.v0, fp.v1);
                     let (zmin, zmax) = (fp.zmin, fp.zmax);
-                    // Pixel range floor(u + 0.5) clamped to the image (the
-                    // truncating casts are floors for values >= 0; no libm).
-                    let (uf0, uf1, vf0, vf1) = (u0 + 0.5, u1 + 0.5, v0 + 0.5, v1 + 0.5);
-                    if !(uf1 >= 0.0 && vf1 >= 0.0 && uf0 < w as f64 && vf0 < h as f64) {
+                    let Some([ui0, ui1, vi0, vi1]) = fp.pixels(w, h, 0.0) else {
                         continue;
-                    }
-                    let (ui0, ui1) = (uf0.max(0.0) as usize, (uf1 as usize).min(w - 1));
-                    let (vi0, vi1) = (vf0.max(0.0) as usize, (vf1 as usize).min(h - 1));
+                    };
                     let (tx0, tx1) = (ui0 / TILE, ui1 / TILE);
                     let (ty0, ty1) = (vi0 / TILE, vi1 / TILE);
                     let mut agg = [f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
@@ -371,7 +364,6 @@ impl TsdfVolume {
             scratch.touched_free.clear();
             scratch.touched_free.resize(scratch.touched.len(), false);
         }
-        scratch.free_blocks = scratch.touched_free.iter().filter(|&&f| f).count();
 
         // Allocate in ascending order.
         let first_new = self.blocks.len();
@@ -721,11 +713,12 @@ mod tests {
                 -0.2 + 0.06 * i as f64,
             ));
             let a = fast.integrate(&f).unwrap();
-            used += fast.scratch.free_blocks;
+            let free = |m: &TsdfVolume| m.scratch.touched_free.iter().filter(|&&f| f).count();
+            used += free(&fast);
             let s = slow.integrate(&f).unwrap();
             slow.scratch.no_free_path = true;
             assert_eq!(a.updated_voxels, s.updated_voxels, "frame {i}");
-            assert_eq!(slow.scratch.free_blocks, 0);
+            assert_eq!(free(&slow), 0);
         }
         assert!(
             used > 100,

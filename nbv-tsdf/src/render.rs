@@ -153,15 +153,11 @@ impl TsdfVolume {
             else {
                 continue;
             };
-            let (u0, u1, v0, v1) = (fp.u0, fp.u1, fp.v0, fp.v1);
             let z = if fp.near { 0.0 } else { fp.zmin as f32 };
-            // Pixels floor(u + 0.5) in range, one pixel of margin.
-            let (uf0, uf1, vf0, vf1) = (u0 - 0.5, u1 + 1.5, v0 - 0.5, v1 + 1.5);
-            if !(uf1 >= 0.0 && vf1 >= 0.0 && uf0 < w as f64 && vf0 < h as f64) {
+            // One pixel of margin.
+            let Some([ui0, ui1, vi0, vi1]) = fp.pixels(w, h, 1.0) else {
                 continue;
-            }
-            let (ui0, ui1) = (uf0.max(0.0) as usize, (uf1 as usize).min(w - 1));
-            let (vi0, vi1) = (vf0.max(0.0) as usize, (vf1 as usize).min(h - 1));
+            };
             for ty in vi0 / RANGE_TILE..=vi1 / RANGE_TILE {
                 for t in &mut near[ty * tw + ui0 / RANGE_TILE..=ty * tw + ui1 / RANGE_TILE] {
                     *t = t.min(z);

@@ -235,3 +235,32 @@ fn hand_built_cells() {
     };
     assert!(map.ground_maps(&tiny).is_err());
 }
+
+/// A free or blind region with a NaN is refused by both derived maps.
+#[test]
+fn non_finite_regions_are_errors() {
+    use nbv_core::MapError;
+    let map = fused();
+    let bad = FreeRegion::Cylinder {
+        center: Point2::new(f64::NAN, 0.0),
+        radius: 0.2,
+        z_min: 0.0,
+        z_max: 1.0,
+    };
+    for blind in [false, true] {
+        let mut p = GroundMapParams::default();
+        if blind {
+            p.blind_regions.push(bad);
+        } else {
+            p.free_regions.push(bad);
+        }
+        assert!(matches!(
+            map.ground_maps(&p),
+            Err(MapError::InvalidParameter(_))
+        ));
+        assert!(matches!(
+            map.collision_grid(&p),
+            Err(MapError::InvalidParameter(_))
+        ));
+    }
+}
