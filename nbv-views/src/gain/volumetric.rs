@@ -155,13 +155,19 @@ impl UnobservedVoxelGain {
     }
 }
 
-/// The cast that bounds the visited voxels: to the first occupied voxel,
-/// within the counted range. Returns the end of the visible stretch and
-/// the hit.
+/// The counted stretch of a ray (see `counted`) that is visible: cut at
+/// the first occupied voxel, found by one cast over the counted range.
 #[inline]
-fn visible_end<M: VolumeMap + ?Sized>(map: &M, ray: &Ray, limit: f64) -> (f64, RayStop) {
-    let hit = map.cast(ray, limit, &StopRule::Occupied);
-    (hit.distance.min(limit), hit.stop)
+fn visible_counted<M: VolumeMap + ?Sized>(
+    map: &M,
+    ray: &Ray,
+    poi: &Poi,
+    behavior: Behavior,
+    max_range: f64,
+) -> Option<(f64, f64)> {
+    let (_, b) = counted(ray, poi, behavior, max_range)?;
+    let end = map.cast(ray, b, &StopRule::Occupied).distance.min(b);
+    counted(ray, poi, behavior, end)
 }
 
 impl RayKernel for UnobservedVoxelGain {
@@ -173,11 +179,7 @@ impl RayKernel for UnobservedVoxelGain {
         behavior: Behavior,
         max_range: f64,
     ) -> f64 {
-        let Some((_, b)) = counted(ray, poi, behavior, max_range) else {
-            return 0.0;
-        };
-        let (end, _) = visible_end(map, ray, b);
-        let Some((a, b)) = counted(ray, poi, behavior, end) else {
+        let Some((a, b)) = visible_counted(map, ray, poi, behavior, max_range) else {
             return 0.0;
         };
         let mut n = 0usize;
@@ -254,11 +256,7 @@ impl RayKernel for OcclusionAwareGain {
         behavior: Behavior,
         max_range: f64,
     ) -> f64 {
-        let Some((_, b)) = counted(ray, poi, behavior, max_range) else {
-            return 0.0;
-        };
-        let (end, _) = visible_end(map, ray, b);
-        let Some((a, b)) = counted(ray, poi, behavior, end) else {
+        let Some((a, b)) = visible_counted(map, ray, poi, behavior, max_range) else {
             return 0.0;
         };
         let p = &self.params;
