@@ -418,27 +418,16 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
         let t0 = self.clock;
         let standing = self.model.standing();
         let (hy, hp) = (self.model.joints.head_yaw, self.model.joints.head_pitch);
-        let yaws = self.config.sweep.scan_yaws.clone();
-        let pitches = self.config.sweep.scan_pitches.clone();
         let mut last = (0.0, 0.0);
-        for (k, &pitch) in pitches.iter().enumerate() {
-            // Serpentine: sweep left-to-right, then right-to-left.
-            let row: Vec<f64> = if k % 2 == 0 {
-                yaws.clone()
-            } else {
-                yaws.iter().rev().copied().collect()
-            };
-            for yaw in row {
-                let mut q = standing.q.clone();
-                q[hy] = yaw;
-                let (lo, hi) = crate::head_pitch_limits(yaw);
-                q[hp] = pitch.clamp(lo, hi);
-                self.clock += ((yaw - last.0).abs().max((q[hp] - last.1).abs()))
-                    / self.config.sweep.head_speed;
-                last = (yaw, q[hp]);
-                let c = Self::world_config(&self.feet, &standing.base, &q);
-                self.capture(&c, sink)?;
-            }
+        for (yaw, pitch) in self.config.sweep.scan_order() {
+            let mut q = standing.q.clone();
+            q[hy] = yaw;
+            q[hp] = pitch;
+            self.clock +=
+                ((yaw - last.0).abs().max((pitch - last.1).abs())) / self.config.sweep.head_speed;
+            last = (yaw, pitch);
+            let c = Self::world_config(&self.feet, &standing.base, &q);
+            self.capture(&c, sink)?;
         }
         Ok(self.clock - t0)
     }

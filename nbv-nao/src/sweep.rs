@@ -29,3 +29,56 @@ impl Default for HeadSweep {
         }
     }
 }
+
+impl HeadSweep {
+    /// The (HeadYaw, HeadPitch) poses of the initial scan, rad, in the
+    /// order the head visits them: a serpentine, left to right on the first
+    /// pitch row, right to left on the next, each pitch clamped to the
+    /// NAO's yaw-dependent pitch limits ([`crate::head_pitch_limits`]).
+    pub fn scan_order(&self) -> Vec<(f64, f64)> {
+        let mut out = Vec::with_capacity(self.scan_yaws.len() * self.scan_pitches.len());
+        for (k, &pitch) in self.scan_pitches.iter().enumerate() {
+            let mut row = |yaw: f64| {
+                let (lo, hi) = crate::head_pitch_limits(yaw);
+                out.push((yaw, pitch.clamp(lo, hi)));
+            };
+            if k % 2 == 0 {
+                self.scan_yaws.iter().for_each(|&y| row(y));
+            } else {
+                self.scan_yaws.iter().rev().for_each(|&y| row(y));
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::HeadSweep;
+
+    #[test]
+    fn scan_order_is_a_clamped_serpentine() {
+        let s = HeadSweep {
+            scan_yaws: vec![-2.0, 0.0, 2.0],
+            scan_pitches: vec![-0.6, 0.5],
+            ..HeadSweep::default()
+        };
+        let o = s.scan_order();
+        let rows: [(f64, [f64; 3]); 2] = [(-0.6, [-2.0, 0.0, 2.0]), (0.5, [2.0, 0.0, -2.0])];
+        let want: Vec<(f64, f64)> = rows
+            .iter()
+            .flat_map(|&(pitch, yaws)| {
+                yaws.map(|yaw| {
+                    let (lo, hi) = crate::head_pitch_limits(yaw);
+                    (yaw, pitch.clamp(lo, hi))
+                })
+            })
+            .collect();
+        assert_eq!(o, want);
+        // The limits bind somewhere in this sweep, so the clamp is tested.
+        assert!(o
+            .iter()
+            .zip(rows.iter().flat_map(|r| [r.0; 3]))
+            .any(|(p, pitch)| p.1 != pitch));
+    }
+}

@@ -686,31 +686,18 @@ impl<M: VolumeMap + ?Sized, D: DepthSource> MotionExecutor<M> for NaoqiExecutor<
         let feet = self.odometry.feet()?;
         let standing = self.model.standing();
         let (hy, hp) = (self.model.joints.head_yaw, self.model.joints.head_pitch);
-        let (yaws, pitches) = (
-            self.config.sweep.scan_yaws.clone(),
-            self.config.sweep.scan_pitches.clone(),
-        );
         let mut last = (0.0, 0.0);
-        for (k, &pitch) in pitches.iter().enumerate() {
-            let row: Vec<f64> = if k % 2 == 0 {
-                yaws.clone()
-            } else {
-                yaws.iter().rev().copied().collect()
+        for (yaw, p) in self.config.sweep.scan_order() {
+            self.head_to(last, yaw, p)?;
+            last = (yaw, p);
+            let mut q = standing.q.clone();
+            q[hy] = yaw;
+            q[hp] = p;
+            let c = Configuration {
+                base: feet.to_isometry() * standing.base,
+                q,
             };
-            for yaw in row {
-                let (lo, hi) = crate::head_pitch_limits(yaw);
-                let p = pitch.clamp(lo, hi);
-                self.head_to(last, yaw, p)?;
-                last = (yaw, p);
-                let mut q = standing.q.clone();
-                q[hy] = yaw;
-                q[hp] = p;
-                let c = Configuration {
-                    base: feet.to_isometry() * standing.base,
-                    q,
-                };
-                self.capture(&c, sink)?;
-            }
+            self.capture(&c, sink)?;
         }
         self.head_to(last, 0.0, 0.0)?;
         Ok(self.clock - t0)
