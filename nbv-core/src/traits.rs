@@ -7,7 +7,7 @@
 use crate::camera::{DepthFrame, Stamp};
 use crate::candidate::{Behavior, Candidate};
 use crate::error::{ExecError, LocalizationError, MapError};
-use crate::geom::{Aabb, FeetPose, Poi, Ray};
+use crate::geom::{Aabb, FeetPose, Poi, Ray, Sphere};
 use crate::grid::{FreeRegion, GroundMapParams, GroundMaps, VoxelGrid};
 use crate::voxel::{RayHit, StopRule, VoxelState};
 use nalgebra::{Isometry3, Point3};
@@ -46,6 +46,33 @@ pub trait VolumeMap: Sync {
     fn collision_grid(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError>;
     /// Number of unknown voxels whose centre lies inside the sphere (Fig. 11).
     fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize;
+
+    /// Boxes (world, metres) that together hold every unknown voxel whose
+    /// centre lies inside `sphere` (the voxels that stop a ray under
+    /// [`StopRule::OccupiedOrUnknownInside`]): each such voxel's whole cube,
+    /// widened by at least 2 % of a voxel for the rounding of a traversal,
+    /// lies inside one box. A ray that crosses none of the boxes cannot stop
+    /// at such a voxel, so a TARGET gain need not cast it (Section III-D).
+    /// `out` is cleared first; no boxes means no such voxel.
+    ///
+    /// The provided method gives one box, the sphere's bounding cube grown
+    /// by a voxel: always correct, and no help to the caller. Maps that
+    /// know where their unknown voxels are (`nbv_tsdf::TsdfVolume`: one
+    /// tight box per 8^3 block) should override it; the boxes must not
+    /// depend on the number of threads.
+    fn unknown_cover(&self, sphere: &Sphere, out: &mut Vec<Aabb>) {
+        out.clear();
+        let m = sphere.radius + self.voxel_size();
+        if !(m.is_finite() && sphere.center.iter().all(|v| v.is_finite())) {
+            // A degenerate sphere holds no voxel centre.
+            return;
+        }
+        let h = nalgebra::Vector3::repeat(m);
+        out.push(Aabb {
+            min: sphere.center - h,
+            max: sphere.center + h,
+        });
+    }
 }
 
 /// Everything a generator, an evaluator and an executor's `plan` may read in

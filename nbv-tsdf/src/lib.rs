@@ -63,6 +63,7 @@
 
 mod cast;
 mod config;
+mod cover;
 mod error;
 mod footprint;
 mod ground;

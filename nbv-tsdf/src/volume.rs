@@ -417,4 +417,10 @@ impl VolumeMap for TsdfVolume {
     fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize {
         self.unknown_in_sphere_impl(center, radius)
     }
+
+    /// One box per 8^3 block: the bounding box of the block's unknown
+    /// voxels whose centres are inside the sphere, widened by 0.05 voxel.
+    fn unknown_cover(&self, sphere: &nbv_core::Sphere, out: &mut Vec<nbv_core::Aabb>) {
+        self.unknown_cover_impl(sphere, out)
+    }
 }

@@ -157,6 +157,65 @@ fn unknown_in_sphere_matches_a_count_by_state() {
     assert_eq!(map.unknown_in_sphere(Point3::origin(), -1.0), 0);
 }
 
+/// Every unknown voxel inside the sphere lies, cube and 2 % margin, in one
+/// box of `unknown_cover`, and every box holds such a voxel.
+#[test]
+fn unknown_cover_holds_every_unknown_voxel_of_the_sphere() {
+    let map = fused();
+    let vs = map.config().voxel_size;
+    let mut boxes = Vec::new();
+    let mut total = 0;
+    for (c, r) in [
+        ([1.0, 0.3, 0.5], 0.3),
+        ([0.5, 0.0, 0.3], 0.25),
+        ([1.7, 0.9, 0.9], 0.5),
+        ([0.9, -0.35, 0.2], 0.07),
+        ([-0.3, -1.0, 0.0], 0.2),
+    ] {
+        let sphere = nbv_core::Sphere {
+            center: Point3::from(c),
+            radius: r,
+        };
+        map.unknown_cover(&sphere, &mut boxes);
+        let unknown: Vec<Point3<f64>> = voxels(&map, &GroundMapParams::default())
+            .into_iter()
+            .filter(|(v, s)| *s == VoxelState::Unknown && sphere.contains(v))
+            .map(|(v, _)| v)
+            .collect();
+        assert_eq!(unknown.is_empty(), boxes.is_empty(), "sphere at {c:?}");
+        let h = vs * 0.52;
+        for v in &unknown {
+            assert!(
+                boxes
+                    .iter()
+                    .any(|b| (0..3).all(|a| b.min[a] <= v[a] - h && v[a] + h <= b.max[a])),
+                "unknown voxel at {v} of the sphere at {c:?} is in no box"
+            );
+        }
+        for b in &boxes {
+            assert!(
+                unknown
+                    .iter()
+                    .any(|v| (0..3).all(|a| b.min[a] <= v[a] && v[a] <= b.max[a])),
+                "box {b:?} holds no unknown voxel of the sphere at {c:?}"
+            );
+        }
+        total += unknown.len();
+    }
+    assert!(
+        total > 1000,
+        "the spheres must hold unknown voxels ({total})"
+    );
+    map.unknown_cover(
+        &nbv_core::Sphere {
+            center: Point3::new(f64::NAN, 0.0, 0.0),
+            radius: 1.0,
+        },
+        &mut boxes,
+    );
+    assert!(boxes.is_empty());
+}
+
 #[test]
 fn hand_built_cells() {
     let b = Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.5, 1.0)).unwrap();

@@ -420,6 +420,65 @@ impl VolumeMap for DenseStateMap {
         }
         n
     }
+
+    /// One tight box per 4^3 chunk of voxels around the chunk's unknown
+    /// voxels inside the sphere, widened by 5 % of a voxel.
+    fn unknown_cover(&self, sphere: &nbv_core::Sphere, out: &mut Vec<Aabb>) {
+        out.clear();
+        let (center, radius) = (sphere.center, sphere.radius);
+        if radius.is_nan() || radius <= 0.0 || !center.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        const CHUNK: usize = 4;
+        let lo = |a: usize| {
+            (((center[a] - radius - self.origin[a]) / self.voxel)
+                .floor()
+                .max(0.0)) as usize
+        };
+        let hi = |a: usize| {
+            (((center[a] + radius - self.origin[a]) / self.voxel).ceil())
+                .clamp(0.0, self.dims[a] as f64) as usize
+        };
+        let (lo, hi) = ([lo(0), lo(1), lo(2)], [hi(0), hi(1), hi(2)]);
+        let chunks = |a: usize| (lo[a] / CHUNK)..hi[a].div_ceil(CHUNK);
+        for ck in chunks(2) {
+            for cj in chunks(1) {
+                for ci in chunks(0) {
+                    let (mut mn, mut mx) = ([usize::MAX; 3], [0usize; 3]);
+                    let range =
+                        |c: usize, a: usize| (c * CHUNK).max(lo[a])..((c + 1) * CHUNK).min(hi[a]);
+                    for k in range(ck, 2) {
+                        for j in range(cj, 1) {
+                            for i in range(ci, 0) {
+                                if self.data[self.idx([i, j, k])] == VoxelState::Unknown
+                                    && sphere.contains(&self.voxel_center(i, j, k))
+                                {
+                                    for (a, v) in [i, j, k].into_iter().enumerate() {
+                                        mn[a] = mn[a].min(v);
+                                        mx[a] = mx[a].max(v);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    if mn[0] == usize::MAX {
+                        continue;
+                    }
+                    let corner = |c: [usize; 3], off: f64| {
+                        Point3::new(
+                            self.origin.x + (c[0] as f64 + off) * self.voxel,
+                            self.origin.y + (c[1] as f64 + off) * self.voxel,
+                            self.origin.z + (c[2] as f64 + off) * self.voxel,
+                        )
+                    };
+                    out.push(Aabb {
+                        min: corner(mn, -0.05),
+                        max: corner(mx, 1.05),
+                    });
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -184,6 +184,113 @@ fn target_fast_path_equals_the_plain_cast() {
     );
 }
 
+/// A POI sphere that is mostly observed: two solid boxes (occupied shell
+/// one voxel thick, unknown inside) and small unknown pockets in empty
+/// space around them, 4 cm voxels.
+fn mostly_observed(p: &Point3<f64>) -> VoxelState {
+    let in_box =
+        |c: [f64; 3], h: [f64; 3], pad: f64| (0..3).all(|a| (p[a] - c[a]).abs() < h[a] + pad);
+    let boxes = [
+        ([1.5, 0.1, 0.3], [0.15, 0.1, 0.3]),
+        ([1.3, -0.3, 0.15], [0.1, 0.1, 0.15]),
+    ];
+    let pockets = [
+        [1.7, -0.2, 0.6],
+        [1.25, 0.2, 0.5],
+        [1.45, -0.1, 0.7],
+        [1.6, 0.3, 0.15],
+        [1.2, -0.05, 0.2],
+    ];
+    if boxes.iter().any(|(c, h)| in_box(*c, *h, -0.04)) {
+        VoxelState::Unknown
+    } else if boxes.iter().any(|(c, h)| in_box(*c, *h, 0.0)) {
+        VoxelState::Occupied
+    } else if pockets.iter().any(|c| (p - Point3::from(*c)).norm() < 0.07) {
+        VoxelState::Unknown
+    } else {
+        VoxelState::Empty
+    }
+}
+
+/// TARGET gains with the cover culling against the plain cast of every
+/// ray, on a map (the dense reference, and a TSDF volume with the same
+/// states) where the cover is a small part of the sphere.
+#[test]
+fn target_culling_by_the_unknown_cover_changes_no_gain() {
+    let bounds = aabb([0.6, -0.8, -0.1], [2.4, 0.8, 1.0]);
+    let vs = 0.04;
+    let dense = DenseStateMap::from_fn(bounds, vs, mostly_observed).unwrap();
+    let mut tsdf =
+        nbv_tsdf::TsdfVolume::new(nbv_tsdf::TsdfConfig::with_bounds(bounds, vs, 3.0)).unwrap();
+    let d = tsdf.dims();
+    for k in 0..d[2] {
+        for j in 0..d[1] {
+            for i in 0..d[0] {
+                let c = tsdf.voxel_center(i as i64, j as i64, k as i64);
+                let v = match mostly_observed(&c) {
+                    VoxelState::Unknown => continue,
+                    VoxelState::Occupied => nbv_tsdf::Voxel {
+                        tsdf: -1000,
+                        weight: 1,
+                    },
+                    VoxelState::Empty => nbv_tsdf::Voxel {
+                        tsdf: 1000,
+                        weight: 1,
+                    },
+                };
+                tsdf.set_voxel(i, j, k, v);
+            }
+        }
+    }
+    let poi = Sphere {
+        center: Point3::new(1.5, 0.0, 0.35),
+        radius: 0.4,
+    };
+    let cfg = GainConfig {
+        width: 64,
+        height: 48,
+        ..Default::default()
+    };
+    let fast = RayCastGain::new(cfg).unwrap();
+    let plain = PerRayGain::new(cfg, |s: &RaySample| {
+        if s.hit.is_unknown() {
+            s.hit.distance * s.hit.distance
+        } else {
+            0.0
+        }
+    })
+    .unwrap();
+    fn check<M: VolumeMap>(
+        map: &M,
+        poi: &Sphere,
+        fast: &RayCastGain,
+        plain: &PerRayGain<impl nbv_views::RayScore>,
+    ) {
+        let mut boxes = Vec::new();
+        map.unknown_cover(poi, &mut boxes);
+        let volume: f64 = boxes.iter().map(|b| b.extent().product()).sum();
+        let cube = (2.0 * poi.radius).powi(3);
+        assert!(
+            !boxes.is_empty() && volume < 0.2 * cube,
+            "the cover ({} boxes, {volume:.4} m^3) must be a small part of the sphere",
+            boxes.len()
+        );
+        let mut nonzero = 0;
+        for c in candidates() {
+            let f = fast.view_gain(map, poi, Behavior::Target, &c.view);
+            let p = plain.view_gain(map, poi, Behavior::Target, &c.view);
+            assert_eq!(f, p, "culled {f} vs plain {p}");
+            nonzero += usize::from(f > 0.0);
+        }
+        assert!(
+            nonzero > 6,
+            "the test views must see the unknown pocket or a gap ({nonzero})"
+        );
+    }
+    check(&dense, &poi, &fast, &plain);
+    check(&tsdf, &poi, &fast, &plain);
+}
+
 fn eval_all(map: &DenseStateMap, poi: &Sphere, b: Behavior) -> Vec<Vec<f64>> {
     let params = GroundMapParams::default();
     let ground = map.ground_maps(&params).unwrap();

@@ -30,6 +30,7 @@
 //! | [`RearSideEntropyGain`] | entropy of the unknown space right behind observed surfaces |
 //! | [`PerRayGain`] | any per-ray score you write ([`RayScore`], or a closure) |
 
+mod cover;
 mod per_ray;
 mod raycast;
 mod volumetric;
@@ -162,6 +163,24 @@ impl RayTable {
             sum += f(i, &ray);
         }
         sum * self.weight
+    }
+
+    /// [`Self::sum_view`] over the pixels of `mask` only: the same sum when
+    /// `f` is 0 elsewhere (adding 0 changes no non-negative sum).
+    #[inline]
+    pub(crate) fn sum_view_masked(
+        &self,
+        view: &Isometry3<f64>,
+        mask: &cover::PixelMask,
+        mut f: impl FnMut(usize, &Ray) -> f64,
+    ) -> f64 {
+        if mask.is_empty() {
+            return 0.0;
+        }
+        self.sum_view(
+            view,
+            |i, ray| if mask.contains(i) { f(i, ray) } else { 0.0 },
+        )
     }
 }
 

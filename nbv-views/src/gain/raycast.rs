@@ -1,10 +1,12 @@
 //! The paper's gain, eq. (10)-(11).
 
+use super::cover::PixelMask;
 use super::{par_gains, GainConfig, RayTable};
 use crate::error::ViewsError;
 use nalgebra::Isometry3;
+use nbv_core::geom::isometry_is_finite;
 use nbv_core::{
-    Behavior, Candidate, GainEvaluator, PlanningContext, Poi, Ray, RayStop, Sphere, StopRule,
+    Aabb, Behavior, Candidate, GainEvaluator, PlanningContext, Poi, Ray, RayStop, Sphere, StopRule,
     VolumeMap,
 };
 
@@ -21,8 +23,12 @@ use nbv_core::{
 ///
 /// TARGET fast path: a ray that never comes within one voxel of the POI
 /// sphere cannot stop at a counted unknown voxel, so it is not cast, and
-/// the others are cast only to one voxel past the sphere's far side. The
-/// result is the same as casting every ray to `max_range` (tested).
+/// the others are cast only to one voxel past the sphere's far side. Nor is
+/// a ray that crosses none of the boxes of
+/// [`VolumeMap::unknown_cover`] (the map's boxes around the sphere's
+/// unknown voxels, projected into the view), so a view costs little once
+/// the POI is mostly observed. The result is the same as casting every ray
+/// to `max_range` (tested).
 ///
 /// ```
 /// use nbv_views::{GainConfig, RayCastGain};
@@ -71,23 +77,40 @@ impl RayCastGain {
                 score(map.cast(ray, max_range, &StopRule::OccupiedOrUnknown))
             }),
             Behavior::Target => {
-                let spheres = [*poi];
-                let stop = StopRule::OccupiedOrUnknownInside(&spheres);
-                // A voxel whose centre is inside the sphere lies within
-                // half a voxel diagonal of it.
-                let grown = Sphere {
-                    center: poi.center,
-                    radius: poi.radius + 0.87 * map.voxel_size(),
-                };
-                self.table
-                    .sum_view(view, |_, ray| match exit_distance(ray, &grown) {
-                        Some(t_exit) if t_exit > 0.0 => {
-                            score(map.cast(ray, max_range.min(t_exit), &stop))
-                        }
-                        _ => 0.0,
-                    })
+                let mut cover = Vec::new();
+                map.unknown_cover(poi, &mut cover);
+                self.target_gain(map, poi, &cover, view)
             }
         }
+    }
+
+    /// The TARGET gain of one view, `cover` from
+    /// [`VolumeMap::unknown_cover`] of the POI sphere.
+    fn target_gain<M: VolumeMap + ?Sized>(
+        &self,
+        map: &M,
+        poi: &Poi,
+        cover: &[Aabb],
+        view: &Isometry3<f64>,
+    ) -> f64 {
+        if cover.is_empty() || !isometry_is_finite(view) {
+            return 0.0;
+        }
+        let max_range = self.table.config.max_range;
+        let spheres = [*poi];
+        let stop = StopRule::OccupiedOrUnknownInside(&spheres);
+        // A voxel whose centre is inside the sphere lies within half a
+        // voxel diagonal of it.
+        let grown = Sphere {
+            center: poi.center,
+            radius: poi.radius + 0.87 * map.voxel_size(),
+        };
+        let mask = PixelMask::of_boxes(&self.table.config.virtual_intrinsics(), view, cover);
+        self.table
+            .sum_view_masked(view, &mask, |_, ray| match exit_distance(ray, &grown) {
+                Some(t_exit) if t_exit > 0.0 => score(map.cast(ray, max_range.min(t_exit), &stop)),
+                _ => 0.0,
+            })
     }
 }
 
@@ -130,8 +153,18 @@ impl<M: VolumeMap + ?Sized> GainEvaluator<M> for RayCastGain {
         views: &[Candidate],
         gains: &mut Vec<f64>,
     ) {
-        par_gains(views, gains, |c| {
-            self.view_gain(ctx.map, ctx.poi, behavior, &c.view)
-        });
+        match behavior {
+            Behavior::Exploration => par_gains(views, gains, |c| {
+                self.view_gain(ctx.map, ctx.poi, behavior, &c.view)
+            }),
+            Behavior::Target => {
+                // Where the POI's unknown voxels are, once for all views.
+                let mut cover = Vec::new();
+                ctx.map.unknown_cover(ctx.poi, &mut cover);
+                par_gains(views, gains, |c| {
+                    self.target_gain(ctx.map, ctx.poi, &cover, &c.view)
+                });
+            }
+        }
     }
 }
