@@ -47,19 +47,24 @@ pub trait VolumeMap: Sync {
     /// Number of unknown voxels whose centre lies inside the sphere (Fig. 11).
     fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize;
 
-    /// Boxes (world, metres) that together hold every unknown voxel whose
-    /// centre lies inside `sphere` (the voxels that stop a ray under
-    /// [`StopRule::OccupiedOrUnknownInside`]): each such voxel's whole cube,
+    /// Boxes (world, metres) that together hold every voxel at which a ray
+    /// can stop under [`StopRule::OccupiedOrUnknownInside`]`(&[*sphere])`
+    /// after travelling a non-zero distance: each such voxel's whole cube,
     /// widened by at least 2 % of a voxel for the rounding of a traversal,
-    /// lies inside one box. A ray that crosses none of the boxes cannot stop
-    /// at such a voxel, so a TARGET gain need not cast it (Section III-D).
-    /// `out` is cleared first; no boxes means no such voxel.
+    /// lies inside one box. A ray that crosses none of the boxes scores 0
+    /// under the TARGET gain of eq. (11), so it need not be cast (Section
+    /// III-D). `out` is cleared first; no boxes means no ray can score.
+    ///
+    /// Those voxels are unknown with their centre inside the sphere; a map
+    /// whose `cast` steps from voxel to face-adjacent voxel may leave out the
+    /// ones whose six face neighbours all stop rays (occupied, or unknown
+    /// inside the sphere), which no ray can enter.
     ///
     /// The provided method gives one box, the sphere's bounding cube grown
     /// by a voxel: always correct, and no help to the caller. Maps that
     /// know where their unknown voxels are (`nbv_tsdf::TsdfVolume`: one
-    /// tight box per 8^3 block) should override it; the boxes must not
-    /// depend on the number of threads.
+    /// tight box per 8^3 block around the enterable ones) should override
+    /// it; the boxes must not depend on the number of threads.
     fn unknown_cover(&self, sphere: &Sphere, out: &mut Vec<Aabb>) {
         out.clear();
         let m = sphere.radius + self.voxel_size();

@@ -1,6 +1,9 @@
-//! Where the unknown voxels of a sphere are: one tight box per 8^3 block
-//! ([`nbv_core::VolumeMap::unknown_cover`]), so that a TARGET gain casts
-//! only the rays that can stop at such a voxel (Section III-D, eq. 10).
+//! Where the unknown voxels of a sphere are that a ray can stop at: one
+//! tight box per 8^3 block ([`nbv_core::VolumeMap::unknown_cover`]), so
+//! that a TARGET gain casts only the rays that can score (Section III-D,
+//! eq. 10). Unknown voxels that a ray cannot enter (all six face
+//! neighbours occupied or themselves unknown inside the sphere, such as
+//! the unseen inside of an object) are left out.
 
 use crate::volume::{voxel_linear, TsdfVolume, BLOCK_SHIFT, BLOCK_SIDE, HAS_UNKNOWN, NO_BLOCK};
 use nbv_core::nalgebra::{Point3, Vector3};
@@ -66,8 +69,36 @@ impl TsdfVolume {
         }));
     }
 
+    /// Whether a ray can reach the voxel `v` (unknown, centre inside
+    /// `sphere`) without having stopped before: the traversal steps across
+    /// one face at a time, so the voxel before `v` is a face neighbour, and
+    /// it must be one that does not stop a ray under
+    /// `OccupiedOrUnknownInside`: empty, unknown with its centre outside
+    /// the sphere, or outside the grid (where the ray enters it). The other
+    /// way to stop in `v`, starting inside it, scores a distance of 0.
+    fn enterable(&self, v: [usize; 3], sphere: &Sphere) -> bool {
+        for a in 0..3 {
+            for up in [false, true] {
+                let mut n = v.map(|x| x as i64);
+                n[a] += if up { 1 } else { -1 };
+                let Some(vox) = self.voxel(n[0], n[1], n[2]) else {
+                    return true;
+                };
+                if vox.weight == 0 {
+                    if !sphere.contains(&self.voxel_center(n[0], n[1], n[2])) {
+                        return true;
+                    }
+                } else if vox.tsdf >= 0 {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
     /// The voxel box around the unknown voxels of block `bc` (within the
-    /// voxel ranges `lo..=hi`) whose centres are inside `sphere`.
+    /// voxel ranges `lo..=hi`) whose centres are inside `sphere` and that a
+    /// ray can enter ([`Self::enterable`]).
     fn block_cover(
         &self,
         bc: [usize; 3],
@@ -99,7 +130,7 @@ impl TsdfVolume {
                             b[voxel_linear(i - base[0], j - base[1], k - base[2])].weight == 0
                         }
                     };
-                    if unknown {
+                    if unknown && self.enterable([i, j, k], sphere) {
                         for (a, v) in [i, j, k].into_iter().enumerate() {
                             mn[a] = mn[a].min(v);
                             mx[a] = mx[a].max(v);

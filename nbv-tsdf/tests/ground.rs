@@ -157,14 +157,16 @@ fn unknown_in_sphere_matches_a_count_by_state() {
     assert_eq!(map.unknown_in_sphere(Point3::origin(), -1.0), 0);
 }
 
-/// Every unknown voxel inside the sphere lies, cube and 2 % margin, in one
-/// box of `unknown_cover`, and every box holds such a voxel.
+/// Every unknown voxel inside the sphere that a ray can enter (a face
+/// neighbour empty, unknown outside the sphere, or outside the grid) lies,
+/// cube and 2 % margin, in one box of `unknown_cover`; every box holds
+/// such a voxel; the unknown voxels that no ray can enter are left out.
 #[test]
 fn unknown_cover_holds_every_unknown_voxel_of_the_sphere() {
     let map = fused();
     let vs = map.config().voxel_size;
     let mut boxes = Vec::new();
-    let mut total = 0;
+    let (mut total, mut total_sealed) = (0, 0);
     for (c, r) in [
         ([1.0, 0.3, 0.5], 0.3),
         ([0.5, 0.0, 0.3], 0.25),
@@ -177,11 +179,34 @@ fn unknown_cover_holds_every_unknown_voxel_of_the_sphere() {
             radius: r,
         };
         map.unknown_cover(&sphere, &mut boxes);
-        let unknown: Vec<Point3<f64>> = voxels(&map, &GroundMapParams::default())
-            .into_iter()
-            .filter(|(v, s)| *s == VoxelState::Unknown && sphere.contains(v))
-            .map(|(v, _)| v)
-            .collect();
+        // By state queries: a neighbour lets a ray in when it is empty,
+        // unknown outside the sphere, or outside the grid.
+        let passable = |p: Point3<f64>| {
+            !map.grid_bounds().contains(&p)
+                || match map.state(p) {
+                    VoxelState::Empty => true,
+                    VoxelState::Unknown => !sphere.contains(&p),
+                    VoxelState::Occupied => false,
+                }
+        };
+        let (mut unknown, mut sealed) = (Vec::new(), Vec::new());
+        for (v, s) in voxels(&map, &GroundMapParams::default()) {
+            if s != VoxelState::Unknown || !sphere.contains(&v) {
+                continue;
+            }
+            let enterable = (0..3).any(|a| {
+                [-vs, vs].iter().any(|&d| {
+                    let mut n = v;
+                    n[a] += d;
+                    passable(n)
+                })
+            });
+            if enterable {
+                unknown.push(v);
+            } else {
+                sealed.push(v);
+            }
+        }
         assert_eq!(unknown.is_empty(), boxes.is_empty(), "sphere at {c:?}");
         let h = vs * 0.52;
         for v in &unknown {
@@ -201,10 +226,15 @@ fn unknown_cover_holds_every_unknown_voxel_of_the_sphere() {
             );
         }
         total += unknown.len();
+        total_sealed += sealed.len();
     }
     assert!(
         total > 1000,
-        "the spheres must hold unknown voxels ({total})"
+        "the spheres must hold enterable unknown voxels ({total})"
+    );
+    assert!(
+        total_sealed > 100,
+        "and unknown voxels that no ray enters ({total_sealed})"
     );
     map.unknown_cover(
         &nbv_core::Sphere {

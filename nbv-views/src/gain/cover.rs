@@ -116,7 +116,10 @@ fn project_box(k: &CameraIntrinsics, inv: &Isometry3<f64>, b: &Aabb) -> Projecti
         zmin = zmin.min(c.z);
         zmax = zmax.max(c.z);
     }
-    if cam.iter().any(|c| !(c.x.is_finite() && c.y.is_finite() && c.z.is_finite())) {
+    if cam
+        .iter()
+        .any(|c| !(c.x.is_finite() && c.y.is_finite() && c.z.is_finite()))
+    {
         // A NaN box or pose: anything may be seen.
         return Projection::Whole;
     }
