@@ -137,6 +137,7 @@ pub struct Sphere {
 
 impl Sphere {
     /// Whether `p` is strictly inside the sphere (`|p - c| < r`, eq. 10).
+    #[inline]
     pub fn contains(&self, p: &Point3<f64>) -> bool {
         (p - self.center).norm_squared() < self.radius * self.radius
     }

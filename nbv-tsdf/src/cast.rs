@@ -134,15 +134,19 @@ fn skip_to(stop: &StopRule<'_>, spans: &[Span], s: u8, t: f32, texit: f32) -> f3
 
 impl TsdfVolume {
     /// The spans of `spheres` along the ray `o + t d` (grid units).
+    ///
+    /// Grid units are taken by multiplying with `1 / voxel_size`: a rounding
+    /// difference of an ulp against a division, far inside `SPAN_MARGIN`.
+    #[inline(always)]
     fn sphere_spans(&self, o: [f64; 3], d: [f64; 3], spheres: &[Sphere], out: &mut [Span]) {
-        let vs = self.cfg.voxel_size;
+        let inv_vs = 1.0 / self.cfg.voxel_size;
         for (s, span) in spheres.iter().zip(out.iter_mut()) {
             let c = [
-                (s.center.x - self.origin.x) / vs,
-                (s.center.y - self.origin.y) / vs,
-                (s.center.z - self.origin.z) / vs,
+                (s.center.x - self.origin.x) * inv_vs,
+                (s.center.y - self.origin.y) * inv_vs,
+                (s.center.z - self.origin.z) * inv_vs,
             ];
-            let r = s.radius / vs;
+            let r = s.radius * inv_vs;
             let oc = [o[0] - c[0], o[1] - c[1], o[2] - c[2]];
             let b = d[0] * oc[0] + d[1] * oc[1] + d[2] * oc[2];
             let oc2 = oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2];
@@ -178,18 +182,19 @@ impl TsdfVolume {
                 stop: RayStop::MaxRange,
             };
         }
-        let n = ray.dir.norm();
+        let n2 = ray.dir.norm_squared();
         let left = |t: f64| RayHit {
             distance: t.max(0.0),
             stop: RayStop::LeftMap,
         };
-        if !(n.is_finite() && n > 0.0 && ray.origin.iter().all(|v| v.is_finite())) {
+        if !(n2.is_finite() && n2 > 0.0 && ray.origin.iter().all(|v| v.is_finite())) {
             return left(0.0);
         }
-        let dir = if (n - 1.0).abs() < 1e-12 {
+        // Unit directions (the usual case) are used as they are: no sqrt.
+        let dir = if (n2 - 1.0).abs() < 2e-12 {
             ray.dir
         } else {
-            ray.dir / n
+            ray.dir / n2.sqrt()
         };
         // Grid-unit origin and the slab test against [0, dims].
         let inv_vs = 1.0 / vs;
@@ -313,6 +318,8 @@ impl TsdfVolume {
         let cube_exit = |cube: [i32; 3], side: i32| cube_exit(&o, &inv, &step, cube, side);
         let skip_to = |s: u8, t: f32, texit: f32| skip_to(stop, spans, s, t, texit);
 
+        // The last super-block seen to hold occupied voxels.
+        let mut blocked_super = usize::MAX;
         loop {
             if t > tmax {
                 return at_end(t as f64);
@@ -332,10 +339,17 @@ impl TsdfVolume {
             let sl =
                 (sb[2] as usize * self.sdims[1] + sb[1] as usize) * self.sdims[0] + sb[0] as usize;
             // A cube with occupied voxels is never skipped: its exit is not
-            // even computed.
+            // even computed (nor, for the super-block, looked up again
+            // while the ray stays in it).
             let mut jump = None;
-            let ss = self.super_summary[sl];
-            if ss & HAS_OCCUPIED == 0 {
+            let ss = if sl == blocked_super {
+                HAS_OCCUPIED
+            } else {
+                self.super_summary[sl]
+            };
+            if ss & HAS_OCCUPIED != 0 {
+                blocked_super = sl;
+            } else {
                 let (texit, ax) = cube_exit(sb, SUPER_VOXELS);
                 let until = skip_to(ss, t, texit);
                 if until > t {
@@ -504,7 +518,13 @@ impl TsdfVolume {
             return false;
         }
         let c = self.voxel_center(idx[0] as i64, idx[1] as i64, idx[2] as i64);
-        spheres.iter().any(|s| s.contains(&c))
+        // A plain loop: `Iterator::any` here is not inlined.
+        for s in spheres {
+            if s.contains(&c) {
+                return true;
+            }
+        }
+        false
     }
 
     /// Casts from `origin` along `dir` (any non-zero length); a convenience
