@@ -22,7 +22,6 @@ const MASK_MARGIN: f64 = 1e-3;
 /// of the boxes: a bit per pixel, row-major.
 #[derive(Debug, Clone)]
 pub(crate) struct PixelMask {
-    width: usize,
     words_per_row: usize,
     bits: Vec<u64>,
     any: bool,
@@ -34,7 +33,6 @@ impl PixelMask {
     pub(crate) fn of_boxes(k: &CameraIntrinsics, view: &Isometry3<f64>, boxes: &[Aabb]) -> Self {
         let words_per_row = k.width.div_ceil(64);
         let mut mask = Self {
-            width: k.width,
             words_per_row,
             bits: vec![0; words_per_row * k.height],
             any: false,
@@ -60,10 +58,9 @@ impl PixelMask {
         !self.any
     }
 
-    /// Whether the pixel with row-major index `i` is set.
+    /// Whether pixel `(u, v)` is set.
     #[inline]
-    pub(crate) fn contains(&self, i: usize) -> bool {
-        let (v, u) = (i / self.width, i % self.width);
+    pub(crate) fn contains(&self, u: usize, v: usize) -> bool {
         self.bits[v * self.words_per_row + u / 64] >> (u % 64) & 1 == 1
     }
 
@@ -207,15 +204,14 @@ mod tests {
             for u in 0..k.width {
                 let d = view.rotation * k.pixel_ray(u, v);
                 let meets = world.iter().any(|b| slab(&origin, &d, b));
-                let i = v * k.width + u;
                 if meets {
                     hit += 1;
                     assert!(
-                        mask.contains(i),
+                        mask.contains(u, v),
                         "pixel ({u}, {v}) meets a box but is culled"
                     );
                 }
-                set += usize::from(mask.contains(i));
+                set += usize::from(mask.contains(u, v));
             }
         }
         assert!(hit > 100, "the boxes must be seen ({hit} pixels)");
@@ -242,10 +238,13 @@ mod tests {
         let k = k();
         let view = Isometry3::identity();
         let all = PixelMask::of_boxes(&k, &view, &[boxed([0.0, 0.0, 0.0], 0.1)]);
-        assert!((0..k.pixels()).all(|i| all.contains(i)));
+        let every = |m: &PixelMask, want: bool| {
+            (0..k.height).all(|v| (0..k.width).all(|u| m.contains(u, v) == want))
+        };
+        assert!(every(&all, true));
         let none = PixelMask::of_boxes(&k, &view, &[boxed([0.0, 0.0, -1.0], 0.1)]);
         assert!(none.is_empty());
-        assert!((0..k.pixels()).all(|i| !none.contains(i)));
+        assert!(every(&none, false));
         let empty = PixelMask::of_boxes(&k, &view, &[]);
         assert!(empty.is_empty());
     }

@@ -174,13 +174,27 @@ impl RayTable {
         mask: &cover::PixelMask,
         mut f: impl FnMut(usize, &Ray) -> f64,
     ) -> f64 {
-        if mask.is_empty() {
+        if mask.is_empty() || !isometry_is_finite(view) {
             return 0.0;
         }
-        self.sum_view(
-            view,
-            |i, ray| if mask.contains(i) { f(i, ray) } else { 0.0 },
-        )
+        let origin = Point3::from(view.translation.vector);
+        let rot = view.rotation.to_rotation_matrix();
+        let w = self.config.width;
+        let mut sum = 0.0;
+        // Row by row: the pixel index is never divided (an integer division
+        // per pixel cost as much as the rest of the loop).
+        for (v, row) in self.dirs.chunks_exact(w).enumerate() {
+            for (u, d) in row.iter().enumerate() {
+                if mask.contains(u, v) {
+                    let ray = Ray {
+                        origin,
+                        dir: rot * d,
+                    };
+                    sum += f(v * w + u, &ray);
+                }
+            }
+        }
+        sum * self.weight
     }
 }
 
