@@ -6,16 +6,18 @@
 //! paper's Scenario 1 count) from `NbvViewGenerator` are scored with
 //! `RayCastGain` at 160 x 120, 320 x 240 and 640 x 480. The throughput is
 //! in virtual-image pixels (one ray each before the TARGET fast path prunes
-//! the rays that miss the POI sphere); the number of rays actually cast is
-//! printed once. Results: benches/RESULTS-views.md.
+//! the rays that miss the POI sphere or the map's unknown cover); the
+//! number of rays actually cast is printed once. Results: BENCHMARKS.md.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nbv_core::nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use nbv_core::{
     Aabb, Behavior, CameraIntrinsics, Candidate, DepthFrame, DepthImage, FeetPose, GainEvaluator,
-    GroundMapParams, PlanningContext, PrimitiveId, PrimitiveView, Sphere, ViewGenerator, VolumeMap,
+    GroundMapParams, MapError, PlanningContext, PrimitiveId, PrimitiveView, Sphere, ViewGenerator,
+    VolumeMap,
 };
 use nbv_tsdf::{TsdfConfig, TsdfVolume};
 use nbv_views::{GainConfig, NbvViewGenerator, RayCastGain, UnobservedVoxelGain, ViewParams};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// The scene: walls of the default TSDF bounds and boxes around the POI.
@@ -161,15 +163,30 @@ fn views(c: &mut Criterion) {
         group.bench_function(format!("raycast_gain_target_{n}_views/{w}x{h}"), |b| {
             if !printed {
                 printed = true;
-                let cast = cast_rays(&gain, &map, &poi, &sub);
+                let near = near_sphere_rays(&gain, &map, &poi, &sub);
+                let counting = Counting {
+                    map: &map,
+                    casts: AtomicUsize::new(0),
+                };
+                let cctx = PlanningContext {
+                    map: &counting,
+                    poi: &poi,
+                    feet: ctx.feet,
+                    ground: ctx.ground,
+                    collision: ctx.collision,
+                    ground_params: ctx.ground_params,
+                };
+                gain.evaluate(&cctx, Behavior::Target, &sub, &mut gains);
+                let cast = counting.casts.load(Ordering::Relaxed);
                 let t = Instant::now();
                 gain.evaluate(&ctx, Behavior::Target, &sub, &mut gains);
                 let s = t.elapsed().as_secs_f64();
                 let best = gains.iter().copied().fold(0.0, f64::max);
                 let above = gains.iter().filter(|&&g| g >= 5500.0).count();
                 eprintln!(
-                    "{w}x{h}, {n} views: {} pixel rays, {cast} cast after the TARGET fast path, \
-                     one evaluation {s:.2} s; best gain {best:.0}, {above} views >= g_th",
+                    "{w}x{h}, {n} views: {} pixel rays, {near} within a voxel of the POI sphere, \
+                     {cast} cast after the unknown-cover mask; one evaluation {s:.2} s; \
+                     best gain {best:.0}, {above} views >= g_th",
                     n * w * h
                 );
             }
@@ -203,8 +220,58 @@ fn views(c: &mut Criterion) {
     group.finish();
 }
 
-/// Rays the TARGET fast path casts: those that come within one voxel of the POI sphere.
-fn cast_rays(gain: &RayCastGain, map: &TsdfVolume, poi: &Sphere, cands: &[Candidate]) -> usize {
+/// The map, counting the rays cast.
+struct Counting<'a> {
+    map: &'a TsdfVolume,
+    casts: AtomicUsize,
+}
+
+impl VolumeMap for Counting<'_> {
+    fn voxel_size(&self) -> f64 {
+        self.map.voxel_size()
+    }
+    fn bounds(&self) -> Aabb {
+        self.map.bounds()
+    }
+    fn state(&self, p: Point3<f64>) -> nbv_core::VoxelState {
+        self.map.state(p)
+    }
+    fn integrate(&mut self, _: &DepthFrame) -> Result<nbv_core::IntegrationStats, MapError> {
+        Err(MapError::InvalidParameter(
+            "a read-only view of the map".into(),
+        ))
+    }
+    fn cast(
+        &self,
+        ray: &nbv_core::Ray,
+        max_range: f64,
+        stop: &nbv_core::StopRule<'_>,
+    ) -> nbv_core::RayHit {
+        self.casts.fetch_add(1, Ordering::Relaxed);
+        self.map.cast(ray, max_range, stop)
+    }
+    fn ground_maps(&self, p: &GroundMapParams) -> Result<nbv_core::GroundMaps, MapError> {
+        self.map.ground_maps(p)
+    }
+    fn collision_grid(&self, p: &GroundMapParams) -> Result<nbv_core::VoxelGrid, MapError> {
+        self.map.collision_grid(p)
+    }
+    fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize {
+        self.map.unknown_in_sphere(center, radius)
+    }
+    fn unknown_cover(&self, sphere: &Sphere, out: &mut Vec<Aabb>) {
+        self.map.unknown_cover(sphere, out)
+    }
+}
+
+/// Rays that come within one voxel of the POI sphere (the TARGET fast path
+/// casts at most these).
+fn near_sphere_rays(
+    gain: &RayCastGain,
+    map: &TsdfVolume,
+    poi: &Sphere,
+    cands: &[Candidate],
+) -> usize {
     let k = gain.config().virtual_intrinsics();
     let r = poi.radius + 0.87 * map.voxel_size();
     let mut n = 0;
