@@ -3,10 +3,12 @@
 //!
 //! A ray is marched through the voxel grid with the Amanatides-Woo traversal
 //! in grid units (`f32`), visiting voxels in the order a naive voxel-by-voxel
-//! march visits them. Before stepping voxel by voxel through a block, the
-//! summary bits of its 32^3-voxel super-block and of the block are read: a
-//! cube that cannot stop the ray (see the crate docs) is crossed in one jump
-//! to its exit face. Unallocated blocks are all unknown, so under
+//! march visits them. Before stepping voxel by voxel, the summary bits of
+//! the 32^3-voxel super-block, of the 8^3 block and of the 4^3 sub-block
+//! the ray is in are read: a cube that cannot stop the ray (see the crate
+//! docs) is crossed in one jump to its exit face. Inside a block that has a
+//! skippable sub-block the voxel steps return to these tests at each
+//! sub-block face. Unallocated blocks are all unknown, so under
 //! `StopRule::Occupied`, and outside the spheres of `OccupiedOrUnknownInside`,
 //! unobserved space is skipped as fast as observed free space.
 //!
@@ -32,6 +34,17 @@ use crate::volume::{
 };
 use nbv_core::nalgebra::Point3;
 use nbv_core::{Ray, RayHit, RayStop, Sphere, StopRule};
+
+/// Voxels along a sub-block's edge, and its log2.
+const SUB_SIDE: i32 = 4;
+const SUB_SHIFT: i32 = 2;
+
+/// The summary bits (`HAS_UNKNOWN`, `HAS_OCCUPIED`) of sub-block `bit` of a
+/// block whose sub-block summary is `subs`.
+#[inline(always)]
+fn sub_bits(subs: u16, bit: u16) -> u8 {
+    (((subs >> bit) & 1) as u8 * HAS_UNKNOWN) | (((subs >> (8 + bit)) & 1) as u8 * HAS_OCCUPIED)
+}
 
 /// Voxels along a super-block's edge.
 const SUPER_VOXELS: i32 = 1 << SUPER_SHIFT;
@@ -364,6 +377,25 @@ impl TsdfVolume {
                     jump = Some((b, BLOCK_SIDE as i32, texit, ax, until));
                 }
             }
+            // The third level: the 4^3 sub-block inside a block that cannot
+            // be skipped whole.
+            if jump.is_none() {
+                let subs = self.sub_summary[bl];
+                let sc = [
+                    idx[0] >> SUB_SHIFT,
+                    idx[1] >> SUB_SHIFT,
+                    idx[2] >> SUB_SHIFT,
+                ];
+                let bit = ((sc[2] & 1) << 2 | (sc[1] & 1) << 1 | (sc[0] & 1)) as u16;
+                let ss = sub_bits(subs, bit);
+                if ss & HAS_OCCUPIED == 0 {
+                    let (texit, ax) = cube_exit(sc, SUB_SIDE);
+                    let until = skip_to(ss, t, texit);
+                    if until > t {
+                        jump = Some((sc, SUB_SIDE, texit, ax, until));
+                    }
+                }
+            }
             if let Some((cube, side, texit, ax, until)) = jump {
                 let texit = texit.max(t);
                 if until >= texit {
@@ -443,8 +475,21 @@ impl TsdfVolume {
                 }
             }
 
-            // Voxel by voxel inside this block.
+            // Voxel by voxel inside this block, back to the jumps at each
+            // sub-block boundary when another sub-block might be skipped.
             let slot = self.index[bl];
+            let subs = self.sub_summary[bl];
+            let (occ, unk) = (subs >> 8, subs & 0xff);
+            let skippable = match stop {
+                StopRule::OccupiedOrUnknown => !(occ | unk) & 0xff,
+                _ => !occ & 0xff,
+            };
+            let shift = if skippable == 0 {
+                BLOCK_SHIFT as i32
+            } else {
+                SUB_SHIFT
+            };
+            let cell = [idx[0] >> shift, idx[1] >> shift, idx[2] >> shift];
             loop {
                 let a = argmin3(&tnext);
                 let t_out = tnext[a];
@@ -487,7 +532,7 @@ impl TsdfVolume {
                     return at_end(t as f64);
                 }
                 tnext[a] = next_boundary(&idx, a);
-                if idx[a] >> BLOCK_SHIFT != b[a] {
+                if idx[a] >> shift != cell[a] {
                     break;
                 }
             }

@@ -406,7 +406,7 @@ impl TsdfVolume {
         let dims = self.dims;
         let marks = &scratch.slot_mark;
         let frees = &scratch.slot_free;
-        let results: Vec<(u32, u8, u32)> = self
+        let results: Vec<(u32, (u8, u16), u32)> = self
             .blocks
             .par_iter_mut()
             .enumerate()
@@ -443,8 +443,9 @@ impl TsdfVolume {
             })
             .collect();
         let mut updated = 0usize;
-        for &(b, s, n) in &results {
+        for &(b, (s, sub), n) in &results {
             self.summary[b as usize] = s;
+            self.sub_summary[b as usize] = sub;
             updated += n as usize;
         }
         let mut last_super = usize::MAX;
@@ -462,6 +463,7 @@ impl TsdfVolume {
                 } else {
                     self.index[b] = NO_BLOCK;
                     self.summary[b] = crate::volume::HAS_UNKNOWN;
+                    self.sub_summary[b] = crate::volume::SUB_ALL_UNKNOWN;
                 }
             }
             self.blocks.truncate(keep);

@@ -33,8 +33,9 @@
 //! maps each block coordinate to a slot in a vector of boxed blocks or to
 //! "not allocated"; a dense `u8` summary per block coordinate says whether the
 //! block holds unknown voxels and whether it holds occupied voxels (an
-//! unallocated block is all unknown). Unknown space therefore costs 5 bytes
-//! per 512 voxels; observed space costs 4 bytes per voxel: the TSDF value is
+//! unallocated block is all unknown), and a dense `u16` says the same of
+//! each of its eight 4^3-voxel sub-blocks. Unknown space therefore costs 7
+//! bytes per 512 voxels; observed space costs 4 bytes per voxel: the TSDF value is
 //! stored as an `i16` fraction of the truncation distance (a resolution of
 //! `truncation / 32767`, about 1 micrometre at the default 3 cm) and the
 //! weight as a `u16` observation count. All arithmetic (fusion, marching,
@@ -44,8 +45,9 @@
 //! 290 MB), and the apartment (10 x 10 x 2.5 m, 188 M voxels) in about 250 MB
 //! when a third of it has been observed.
 //!
-//! The summary array is what `cast` reads first: a ray skips a whole block
-//! (8.8 cm at the default voxel size) when the block cannot stop it (no
+//! The summary arrays are what `cast` reads first: a ray skips a whole
+//! super-block (35 cm at the default voxel size), block (8.8 cm) or
+//! sub-block (4.4 cm) when it cannot stop it (no
 //! occupied voxel under [`nbv_core::StopRule::Occupied`]; all empty under
 //! `OccupiedOrUnknown`; no occupied voxel and either all empty or away from
 //! every sphere under `OccupiedOrUnknownInside`).

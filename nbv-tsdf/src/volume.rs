@@ -80,6 +80,11 @@ pub struct TsdfVolume {
     pub(crate) index: Vec<u32>,
     /// Block coordinate -> `HAS_UNKNOWN | HAS_OCCUPIED` bits.
     pub(crate) summary: Vec<u8>,
+    /// Block coordinate -> the summary of its eight 4^3-voxel sub-blocks:
+    /// bit `sz * 4 + sy * 2 + sx` of the low byte when the sub-block holds
+    /// unknown voxels, of the high byte when it holds occupied ones (a
+    /// third level of empty-space skipping, inside blocks).
+    pub(crate) sub_summary: Vec<u16>,
     /// Super-blocks of 4 x 4 x 4 blocks (32^3 voxels): the OR of their
     /// blocks' summaries, for a second level of empty-space skipping.
     pub(crate) super_summary: Vec<u8>,
@@ -133,6 +138,7 @@ impl TsdfVolume {
         ];
         Ok(Self {
             super_summary: vec![HAS_UNKNOWN; sdims[0] * sdims[1] * sdims[2]],
+            sub_summary: vec![SUB_ALL_UNKNOWN; n],
             sdims,
             origin: cfg.bounds.min.coords,
             cfg,
@@ -168,6 +174,7 @@ impl TsdfVolume {
             + self.index.capacity() * 4
             + self.summary.capacity()
             + self.super_summary.capacity()
+            + self.sub_summary.capacity() * 2
             + self.blocks.capacity() * std::mem::size_of::<Box<Block>>()
             + self.blocks.len() * std::mem::size_of::<Block>()
             + self.block_coord.capacity() * 4
@@ -290,7 +297,7 @@ impl TsdfVolume {
         let ext = self.block_extent(bc);
         let block = &mut self.blocks[self.index[b] as usize];
         block[voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK)] = v;
-        self.summary[b] = summarize(block, ext);
+        (self.summary[b], self.sub_summary[b]) = summarize(block, ext);
         self.update_super(bc);
         true
     }
@@ -345,6 +352,7 @@ impl PartialEq for TsdfVolume {
             && self.index == other.index
             && self.summary == other.summary
             && self.super_summary == other.super_summary
+            && self.sub_summary == other.sub_summary
             && self.block_coord == other.block_coord
             && self.blocks == other.blocks
     }
@@ -359,25 +367,35 @@ pub(crate) fn voxel_linear(x: usize, y: usize, z: usize) -> usize {
     (z * BLOCK_SIDE + y) * BLOCK_SIDE + x
 }
 
-/// Summary bits of a block whose in-grid part is `ext` voxels per axis.
-pub(crate) fn summarize(block: &Block, ext: [usize; 3]) -> u8 {
-    let mut s = 0u8;
+/// The sub-block summary of an unallocated block.
+pub(crate) const SUB_ALL_UNKNOWN: u16 = 0x00ff;
+
+/// Summary bits of a block whose in-grid part is `ext` voxels per axis, and
+/// of its sub-blocks (see [`TsdfVolume::sub_summary`]).
+pub(crate) fn summarize(block: &Block, ext: [usize; 3]) -> (u8, u16) {
+    let mut sub = 0u16;
     for z in 0..ext[2] {
         for y in 0..ext[1] {
             let row = &block[voxel_linear(0, y, z)..voxel_linear(0, y, z) + ext[0]];
-            for v in row {
+            let base = (z >> 2) * 4 + (y >> 2) * 2;
+            for (x, v) in row.iter().enumerate() {
+                let bit = 1u16 << (base + (x >> 2));
                 if v.weight == 0 {
-                    s |= HAS_UNKNOWN;
+                    sub |= bit;
                 } else if v.tsdf < 0 {
-                    s |= HAS_OCCUPIED;
+                    sub |= bit << 8;
                 }
-            }
-            if s == HAS_UNKNOWN | HAS_OCCUPIED {
-                return s;
             }
         }
     }
-    s
+    let mut s = 0u8;
+    if sub & 0x00ff != 0 {
+        s |= HAS_UNKNOWN;
+    }
+    if sub & 0xff00 != 0 {
+        s |= HAS_OCCUPIED;
+    }
+    (s, sub)
 }
 
 impl VolumeMap for TsdfVolume {
@@ -422,5 +440,63 @@ impl VolumeMap for TsdfVolume {
     /// voxels whose centres are inside the sphere, widened by 0.05 voxel.
     fn unknown_cover(&self, sphere: &nbv_core::Sphere, out: &mut Vec<nbv_core::Aabb>) {
         self.unknown_cover_impl(sphere, out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The block and sub-block summaries against a count of each sub-block's
+    /// in-grid voxels, on pseudo-random blocks cut by the grid's end.
+    #[test]
+    fn summaries_match_the_voxels_of_each_sub_block() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for case in 0..200 {
+            let mut block: Block = [Voxel::default(); BLOCK_VOXELS];
+            // Sparse or dense patterns of unknown, empty and occupied voxels.
+            let density = case % 4;
+            for v in block.iter_mut() {
+                let r = next();
+                if r % 4 < density as u64 {
+                    *v = Voxel {
+                        tsdf: if r & 16 == 0 { 100 } else { -100 },
+                        weight: 1,
+                    };
+                }
+            }
+            let ext = [
+                1 + (next() % 8) as usize,
+                1 + (next() % 8) as usize,
+                1 + (next() % 8) as usize,
+            ];
+            let ext = if case % 2 == 0 { [8, 8, 8] } else { ext };
+            let (s, sub) = summarize(&block, ext);
+            let (mut want_s, mut want_sub) = (0u8, 0u16);
+            for z in 0..ext[2] {
+                for y in 0..ext[1] {
+                    for x in 0..ext[0] {
+                        let v = block[voxel_linear(x, y, z)];
+                        let bit = (z / 4) * 4 + (y / 4) * 2 + x / 4;
+                        if v.weight == 0 {
+                            want_s |= HAS_UNKNOWN;
+                            want_sub |= 1 << bit;
+                        } else if v.tsdf < 0 {
+                            want_s |= HAS_OCCUPIED;
+                            want_sub |= 1 << (8 + bit);
+                        }
+                    }
+                }
+            }
+            assert_eq!((s, sub), (want_s, want_sub), "case {case}, ext {ext:?}");
+        }
+        let all_unknown = summarize(&[Voxel::default(); BLOCK_VOXELS], [8, 8, 8]);
+        assert_eq!(all_unknown, (HAS_UNKNOWN, SUB_ALL_UNKNOWN));
     }
 }
