@@ -228,6 +228,25 @@ fn benches(c: &mut Criterion) {
         b.iter(|| black_box(map.collision_grid(&gp).expect("valid params")))
     });
     g.bench_function("mesh", |b| b.iter(|| black_box(map.mesh(None))));
+    // The first cast after a change pays for the block distance field
+    // (computed lazily, see nbv-tsdf's `cast` docs): one voxel set, then one
+    // ray, against one ray on an unchanged map.
+    let ray = nbv_core::Ray {
+        origin: Point3::new(0.0, 1.0, 0.6),
+        dir: (Point3::new(1.6, -0.2, 0.3) - Point3::new(0.0, 1.0, 0.6)).normalize(),
+    };
+    let occ = StopRule::Occupied;
+    let mut changed = map.clone();
+    let vox = changed.voxel(10, 10, 10).expect("in the grid");
+    g.bench_function("first_cast_after_a_change", |b| {
+        b.iter(|| {
+            changed.set_voxel(10, 10, 10, vox);
+            black_box(changed.cast(&ray, 3.0, &occ))
+        })
+    });
+    g.bench_function("one_cast_unchanged", |b| {
+        b.iter(|| black_box(map.cast(&ray, 3.0, &occ)))
+    });
     g.bench_function("unknown_in_sphere_r0.5", |b| {
         b.iter(|| black_box(map.unknown_in_sphere(poi[0].center, poi[0].radius)))
     });

@@ -8,7 +8,10 @@
 //! the ray is in are read: a cube that cannot stop the ray (see the crate
 //! docs) is crossed in one jump to its exit face. Inside a block that has a
 //! skippable sub-block the voxel steps return to these tests at each
-//! sub-block face. Unallocated blocks are all unknown, so under
+//! sub-block face. Under the rules that unknown space outside spheres does
+//! not stop (`Occupied`, `OccupiedOrUnknownInside`) a block distance field
+//! (module `distance`) first lets the ray cross the whole cube of blocks
+//! around it that holds no occupied voxel, up to the next sphere. Unallocated blocks are all unknown, so under
 //! `StopRule::Occupied`, and outside the spheres of `OccupiedOrUnknownInside`,
 //! unobserved space is skipped as fast as observed free space.
 //!
@@ -90,14 +93,14 @@ fn argmin3(t: &[f32; 3]) -> usize {
 }
 
 /// Where the ray `o + t d` (`inv` = 1 / d, `step` its signs) leaves the
-/// cube of `side` voxels at cube coordinates `cube`, and across which axis.
+/// box of voxels `lo..hi` (exclusive), and across which axis.
 #[inline(always)]
-fn cube_exit(
+fn box_exit(
     o: &[f32; 3],
     inv: &[f32; 3],
     step: &[i32; 3],
-    cube: [i32; 3],
-    side: i32,
+    lo: [i32; 3],
+    hi: [i32; 3],
 ) -> (f32, usize) {
     let mut texit = f32::INFINITY;
     let mut ax = 0usize;
@@ -105,11 +108,7 @@ fn cube_exit(
         if step[a] == 0 {
             continue;
         }
-        let face = if step[a] > 0 {
-            (cube[a] + 1) * side
-        } else {
-            cube[a] * side
-        };
+        let face = if step[a] > 0 { hi[a] } else { lo[a] };
         let tt = (face as f32 - o[a]) * inv[a];
         if tt < texit {
             texit = tt;
@@ -328,11 +327,30 @@ impl TsdfVolume {
             next_boundary(&idx, 1),
             next_boundary(&idx, 2),
         ];
-        let cube_exit = |cube: [i32; 3], side: i32| cube_exit(&o, &inv, &step, cube, side);
+        // A cube of `side` voxels at cube coordinates `cube`, as a box.
+        let cube_box = |cube: [i32; 3], side: i32| {
+            (
+                [cube[0] * side, cube[1] * side, cube[2] * side],
+                [
+                    (cube[0] + 1) * side,
+                    (cube[1] + 1) * side,
+                    (cube[2] + 1) * side,
+                ],
+            )
+        };
+        let box_exit = |lo: [i32; 3], hi: [i32; 3]| box_exit(&o, &inv, &step, lo, hi);
+        // The distance field serves the rules under which only occupied
+        // voxels (and spheres) stop a ray.
+        let field: &[u8] = match stop {
+            StopRule::OccupiedOrUnknown => &[],
+            _ => self.occupied_distance(),
+        };
         let skip_to = |s: u8, t: f32, texit: f32| skip_to(stop, spans, s, t, texit);
 
         // The last super-block seen to hold occupied voxels.
         let mut blocked_super = usize::MAX;
+        // The last block seen that no test lets the ray skip.
+        let mut blocked_block = usize::MAX;
         loop {
             if t > tmax {
                 return at_end(t as f64);
@@ -343,38 +361,70 @@ impl TsdfVolume {
                 idx[2] >> BLOCK_SHIFT,
             ];
             let mut bl = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
-            // Two levels of skipping: the super-block, then the block.
-            let sb = [
-                idx[0] >> SUPER_SHIFT,
-                idx[1] >> SUPER_SHIFT,
-                idx[2] >> SUPER_SHIFT,
-            ];
-            let sl =
-                (sb[2] as usize * self.sdims[1] + sb[1] as usize) * self.sdims[0] + sb[0] as usize;
-            // A cube with occupied voxels is never skipped: its exit is not
-            // even computed (nor, for the super-block, looked up again
-            // while the ray stays in it).
             let mut jump = None;
-            let ss = if sl == blocked_super {
-                HAS_OCCUPIED
-            } else {
-                self.super_summary[sl]
-            };
-            if ss & HAS_OCCUPIED != 0 {
-                blocked_super = sl;
-            } else {
-                let (texit, ax) = cube_exit(sb, SUPER_VOXELS);
-                let until = skip_to(ss, t, texit);
-                if until > t {
-                    jump = Some((sb, SUPER_VOXELS, texit, ax, until));
+            // Back in a block that no rule lets the ray skip (voxel steps
+            // return here at each sub-block face): only the sub-block test.
+            if bl != blocked_block {
+                // The distance field's cube of blocks around this one, which
+                // holds no occupied voxel (it may hold unknown ones); then
+                // the super-block, then the block. A cube with occupied
+                // voxels is never skipped: its exit is not even computed
+                // (nor, for the super-block, looked up again while the ray
+                // stays in it).
+                if let Some(&k) = field.get(bl) {
+                    if k >= 2 {
+                        let r = k as i32 - 1;
+                        let side = BLOCK_SIDE as i32;
+                        let lo = [0, 1, 2].map(|a| ((b[a] - r) * side).max(0));
+                        let hi = [0, 1, 2].map(|a| ((b[a] + r + 1) * side).min(dims[a]));
+                        let (texit, ax) = box_exit(lo, hi);
+                        let until = skip_to(HAS_UNKNOWN, t, texit);
+                        if until > t {
+                            jump = Some((lo, hi, texit, ax, until));
+                        }
+                    }
                 }
-            }
-            let bs = self.summary[bl];
-            if jump.is_none() && bs & HAS_OCCUPIED == 0 {
-                let (texit, ax) = cube_exit(b, BLOCK_SIDE as i32);
-                let until = skip_to(bs, t, texit);
-                if until > t {
-                    jump = Some((b, BLOCK_SIDE as i32, texit, ax, until));
+                if jump.is_none() {
+                    let sb = [
+                        idx[0] >> SUPER_SHIFT,
+                        idx[1] >> SUPER_SHIFT,
+                        idx[2] >> SUPER_SHIFT,
+                    ];
+                    let sl = (sb[2] as usize * self.sdims[1] + sb[1] as usize) * self.sdims[0]
+                        + sb[0] as usize;
+                    let ss = if sl == blocked_super {
+                        HAS_OCCUPIED
+                    } else {
+                        self.super_summary[sl]
+                    };
+                    if ss & HAS_OCCUPIED != 0 {
+                        blocked_super = sl;
+                    } else {
+                        let (lo, hi) = cube_box(sb, SUPER_VOXELS);
+                        let (texit, ax) = box_exit(lo, hi);
+                        let until = skip_to(ss, t, texit);
+                        if until > t {
+                            jump = Some((lo, hi, texit, ax, until));
+                        }
+                    }
+                }
+                let bs = self.summary[bl];
+                if jump.is_none() && bs & HAS_OCCUPIED == 0 {
+                    let (lo, hi) = cube_box(b, BLOCK_SIDE as i32);
+                    let (texit, ax) = box_exit(lo, hi);
+                    let until = skip_to(bs, t, texit);
+                    if until > t {
+                        jump = Some((lo, hi, texit, ax, until));
+                    }
+                }
+                // Whether that holds for the rest of the ray's stay in this
+                // block, whatever `t`: occupied voxels, or unknown ones
+                // under a rule that stops at any. (Under the sphere rule an
+                // unknown block may become skippable past a sphere.)
+                let never = bs & HAS_OCCUPIED != 0
+                    || (bs & HAS_UNKNOWN != 0 && matches!(stop, StopRule::OccupiedOrUnknown));
+                if jump.is_none() && never {
+                    blocked_block = bl;
                 }
             }
             // The third level: the 4^3 sub-block inside a block that cannot
@@ -389,14 +439,15 @@ impl TsdfVolume {
                 let bit = ((sc[2] & 1) << 2 | (sc[1] & 1) << 1 | (sc[0] & 1)) as u16;
                 let ss = sub_bits(subs, bit);
                 if ss & HAS_OCCUPIED == 0 {
-                    let (texit, ax) = cube_exit(sc, SUB_SIDE);
+                    let (lo, hi) = cube_box(sc, SUB_SIDE);
+                    let (texit, ax) = box_exit(lo, hi);
                     let until = skip_to(ss, t, texit);
                     if until > t {
-                        jump = Some((sc, SUB_SIDE, texit, ax, until));
+                        jump = Some((lo, hi, texit, ax, until));
                     }
                 }
             }
-            if let Some((cube, side, texit, ax, until)) = jump {
+            if let Some((lo, hi, texit, ax, until)) = jump {
                 let texit = texit.max(t);
                 if until >= texit {
                     // Across the cube's exit face.
@@ -407,12 +458,11 @@ impl TsdfVolume {
                         return at_end(texit as f64);
                     }
                     for a in 0..3 {
-                        let lo = cube[a] * side;
                         if a == ax {
-                            idx[a] = if step[a] > 0 { lo + side } else { lo - 1 };
+                            idx[a] = if step[a] > 0 { hi[a] } else { lo[a] - 1 };
                         } else {
-                            let hi = (lo + side).min(dims[a]) - 1;
-                            idx[a] = floor_clamp(o[a] + d[a] * texit, lo, hi);
+                            idx[a] =
+                                floor_clamp(o[a] + d[a] * texit, lo[a], hi[a].min(dims[a]) - 1);
                         }
                     }
                     if idx[ax] < 0 || idx[ax] >= dims[ax] {
@@ -430,9 +480,7 @@ impl TsdfVolume {
                     }
                     let mut entry = t;
                     for a in 0..3 {
-                        let lo = cube[a] * side;
-                        let hi = (lo + side).min(dims[a]) - 1;
-                        idx[a] = floor_clamp(o[a] + d[a] * until, lo, hi);
+                        idx[a] = floor_clamp(o[a] + d[a] * until, lo[a], hi[a].min(dims[a]) - 1);
                         if step[a] != 0 {
                             let plane = (idx[a] + (step[a] < 0) as i32) as f32;
                             entry = entry.max((plane - o[a]) * inv[a]);

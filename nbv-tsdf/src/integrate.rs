@@ -101,6 +101,8 @@ impl TsdfVolume {
         let intr = &frame.intrinsics;
         let (w, h) = (intr.width, intr.height);
         let mut scratch = std::mem::take(&mut self.scratch);
+        // Every path from here changes the map (or leaves it as it was).
+        self.distance = std::sync::OnceLock::new();
 
         // Effective depth image.
         let carve = if self.cfg.carve_free_space {

@@ -50,7 +50,11 @@
 //! sub-block (4.4 cm) when it cannot stop it (no
 //! occupied voxel under [`nbv_core::StopRule::Occupied`]; all empty under
 //! `OccupiedOrUnknown`; no occupied voxel and either all empty or away from
-//! every sphere under `OccupiedOrUnknownInside`).
+//! every sphere under `OccupiedOrUnknownInside`). A `u8` distance field over
+//! blocks (Chebyshev distance to the nearest block with an occupied voxel,
+//! one byte per block coordinate, computed on the first cast after a change:
+//! 5.6 ms for the paper's map) lets rays under the two rules that see
+//! through unknown space cross up to 29 blocks at a time.
 //!
 //! ## Thread safety
 //!
@@ -66,6 +70,7 @@
 mod cast;
 mod config;
 mod cover;
+mod distance;
 mod error;
 mod footprint;
 mod ground;

@@ -96,6 +96,9 @@ pub struct TsdfVolume {
     pub(crate) blocks: Vec<Box<Block>>,
     /// Block coordinate (linear) of each slot.
     pub(crate) block_coord: Vec<u32>,
+    /// The distance field of module `distance`, computed on the first cast
+    /// after a change and cleared by every change.
+    pub(crate) distance: std::sync::OnceLock<Vec<u8>>,
     /// Integration scratch, reused between frames.
     pub(crate) scratch: crate::integrate::IntegrateScratch,
 }
@@ -147,6 +150,7 @@ impl TsdfVolume {
             index: vec![NO_BLOCK; n],
             summary: vec![HAS_UNKNOWN; n],
             blocks: Vec::new(),
+            distance: std::sync::OnceLock::new(),
             block_coord: Vec::new(),
             scratch: Default::default(),
         })
@@ -175,6 +179,7 @@ impl TsdfVolume {
             + self.summary.capacity()
             + self.super_summary.capacity()
             + self.sub_summary.capacity() * 2
+            + self.distance.get().map_or(0, |d| d.capacity())
             + self.blocks.capacity() * std::mem::size_of::<Box<Block>>()
             + self.blocks.len() * std::mem::size_of::<Block>()
             + self.block_coord.capacity() * 4
@@ -298,6 +303,7 @@ impl TsdfVolume {
         let block = &mut self.blocks[self.index[b] as usize];
         block[voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK)] = v;
         (self.summary[b], self.sub_summary[b]) = summarize(block, ext);
+        self.distance = std::sync::OnceLock::new();
         self.update_super(bc);
         true
     }

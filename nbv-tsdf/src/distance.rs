@@ -1,0 +1,141 @@
+//! A distance field over blocks for empty-space skipping (Section III-D):
+//! per block, the Chebyshev (L-infinity) distance in blocks to the nearest
+//! block that holds an occupied voxel, capped at [`DF_CAP`]. A block at
+//! distance `k >= 2` is the centre of a cube of `2k - 1` blocks without an
+//! occupied voxel, which a ray cast under `StopRule::Occupied`, or under
+//! `OccupiedOrUnknownInside` up to the next sphere, crosses in one jump.
+//!
+//! The field is computed on the first cast after the map changed (three
+//! separable passes, a few milliseconds for the paper's map) and kept until
+//! the next change. It is computed on one thread: the casts that ask for it
+//! run on rayon's threads, and a parallel computation there could steal a
+//! cast that waits for the same field.
+
+use crate::volume::{TsdfVolume, HAS_OCCUPIED};
+
+/// The largest distance stored, blocks (15 blocks: 1.3 m at the default
+/// voxel size).
+pub(crate) const DF_CAP: u8 = 15;
+
+impl TsdfVolume {
+    /// The distance field (see the module docs), computed when first needed.
+    #[inline]
+    pub(crate) fn occupied_distance(&self) -> &[u8] {
+        self.distance.get_or_init(|| self.compute_distance())
+    }
+
+    fn compute_distance(&self) -> Vec<u8> {
+        let [nx, ny, nz] = self.bdims;
+        let mut f: Vec<u8> = self
+            .summary
+            .iter()
+            .map(|&s| if s & HAS_OCCUPIED != 0 { 0 } else { DF_CAP })
+            .collect();
+        // Along x: lines are contiguous.
+        f.chunks_mut(nx).for_each(min_max_pass);
+        // Along y and z: gather each line, pass, scatter (per z-slab along
+        // y, per x-y column along z).
+        f.chunks_mut(nx * ny).for_each(|slab| {
+            let mut line = vec![0u8; ny];
+            for i in 0..nx {
+                for (j, v) in line.iter_mut().enumerate() {
+                    *v = slab[j * nx + i];
+                }
+                min_max_pass(&mut line);
+                for (j, v) in line.iter().enumerate() {
+                    slab[j * nx + i] = *v;
+                }
+            }
+        });
+        let columns: Vec<Vec<u8>> = (0..nx * ny)
+            .map(|c| {
+                let mut line: Vec<u8> = (0..nz).map(|k| f[k * nx * ny + c]).collect();
+                min_max_pass(&mut line);
+                line
+            })
+            .collect();
+        for (c, line) in columns.iter().enumerate() {
+            for (k, v) in line.iter().enumerate() {
+                f[k * nx * ny + c] = *v;
+            }
+        }
+        f
+    }
+}
+
+/// `line[i] = min over j of max(|i - j|, line[j])` (values capped at
+/// [`DF_CAP`], so only `|i - j| < DF_CAP` matters): one axis of the
+/// separable L-infinity distance transform.
+fn min_max_pass(line: &mut [u8]) {
+    let src = line.to_vec();
+    let n = src.len();
+    let cap = DF_CAP as usize;
+    for (i, out) in line.iter_mut().enumerate() {
+        let mut best = src[i];
+        let lo = i.saturating_sub(cap - 1);
+        let hi = (i + cap - 1).min(n - 1);
+        for (j, &v) in src.iter().enumerate().take(hi + 1).skip(lo) {
+            let d = i.abs_diff(j) as u8;
+            best = best.min(d.max(v));
+        }
+        *out = best;
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use crate::{TsdfConfig, TsdfVolume, Voxel};
+    use nbv_core::nalgebra::Point3;
+    use nbv_core::Aabb;
+
+    /// On maps with random occupied voxels: the field against the minimum
+    /// over occupied blocks of the L-infinity block distance, capped; and
+    /// a change to the map gives a new field.
+    #[test]
+    fn the_field_is_the_capped_chebyshev_distance_to_occupied_blocks() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for (extent, n) in [
+            ([0.8, 0.6, 0.4], 3),
+            ([2.4, 1.9, 0.5], 12),
+            ([3.0, 0.3, 1.6], 40),
+        ] {
+            let b = Aabb::new(Point3::origin(), Point3::from(extent)).unwrap();
+            let mut map = TsdfVolume::new(TsdfConfig::with_bounds(b, 0.01, 3.0)).unwrap();
+            let d = map.dims();
+            let occupied = Voxel {
+                tsdf: -100,
+                weight: 1,
+            };
+            for round in 0..2 {
+                for _ in 0..n {
+                    let ijk = [0, 1, 2].map(|a| (next() % d[a] as u64) as usize);
+                    map.set_voxel(ijk[0], ijk[1], ijk[2], occupied);
+                }
+                let field = map.occupied_distance().to_vec();
+                let bd = map.bdims;
+                let occ: Vec<[usize; 3]> = (0..map.summary.len())
+                    .filter(|&l| map.summary[l] & crate::volume::HAS_OCCUPIED != 0)
+                    .map(|l| map.block_coords(l))
+                    .collect();
+                assert!(!occ.is_empty());
+                for (l, &got) in field.iter().enumerate() {
+                    let c = map.block_coords(l);
+                    let want = occ
+                        .iter()
+                        .map(|o| (0..3).map(|a| c[a].abs_diff(o[a])).max().unwrap())
+                        .min()
+                        .unwrap()
+                        .min(super::DF_CAP as usize);
+                    assert_eq!(got as usize, want, "{bd:?} round {round} at {c:?}");
+                }
+            }
+        }
+    }
+}
