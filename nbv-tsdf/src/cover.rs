@@ -48,10 +48,9 @@ impl TsdfVolume {
             .par_iter()
             .filter_map(|&bc| self.block_cover(bc, lo, hi, sphere))
             .collect();
-        // Fewer boxes, the same union: boxes that abut along x (then y)
-        // with equal extents across are one box. A fully unknown sphere of
-        // 0.5 m has about 1 000 blocks; this leaves about 100 boxes.
-        let boxes = merge(merge(boxes, 0), 1);
+        // Fewer boxes, the same union: boxes that abut along x (then y,
+        // then z) with equal extents across are one box.
+        let boxes = merge(merge(merge(boxes, 0), 1), 2);
         let vs = self.cfg.voxel_size;
         let corner = |idx: [usize; 3], off: f64| {
             Point3::from(
@@ -150,15 +149,13 @@ struct VoxelBox {
     hi: [usize; 3],
 }
 
-/// Merges each box into the one before it (in the list's order) when the
-/// two abut along `axis` and have the same extents along the other axes;
-/// the union is unchanged. Boxes come in block order (x fastest, then y),
-/// so the boxes of a row along x, or of a column along y after the first
-/// pass, are adjacent in the list when they can merge.
+/// Merges each box into an earlier one when the two abut along `axis` and
+/// have the same extents along the other axes (found by those extents);
+/// the union is unchanged and the order deterministic.
 fn merge(boxes: Vec<VoxelBox>, axis: usize) -> Vec<VoxelBox> {
     let mut out: Vec<VoxelBox> = Vec::with_capacity(boxes.len());
-    // For axis y, candidates are not adjacent in the list: look them up by
-    // their extents across.
+    // Candidates need not be adjacent in the list: look them up by their
+    // extents across and the face they would meet.
     let mut open: std::collections::HashMap<([usize; 2], [usize; 2], usize), usize> =
         std::collections::HashMap::new();
     for b in boxes {
@@ -219,12 +216,14 @@ mod tests {
         );
         let col = merge(vec![vb([0, 0, 0], [7, 7, 7]), vb([0, 8, 0], [7, 15, 7])], 1);
         assert_eq!(col, vec![vb([0, 0, 0], [7, 15, 7])]);
+        let stack = merge(vec![vb([0, 0, 0], [7, 7, 7]), vb([0, 0, 8], [7, 7, 15])], 2);
+        assert_eq!(stack, vec![vb([0, 0, 0], [7, 7, 15])]);
         // The union, voxel by voxel.
         let inside = |bs: &[VoxelBox], p: [usize; 3]| {
             bs.iter()
                 .any(|b| (0..3).all(|a| b.lo[a] <= p[a] && p[a] <= b.hi[a]))
         };
-        let merged = merge(merge(boxes.clone(), 0), 1);
+        let merged = merge(merge(merge(boxes.clone(), 0), 1), 2);
         for x in 0..34 {
             for y in 0..17 {
                 for z in 0..9 {
