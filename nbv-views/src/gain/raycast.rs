@@ -105,12 +105,21 @@ impl RayCastGain {
             center: poi.center,
             radius: poi.radius + 0.87 * map.voxel_size(),
         };
+        let ray_gain = |_: usize, ray: &Ray| match exit_distance(ray, &grown) {
+            Some(t_exit) if t_exit > 0.0 => score(map.cast(ray, max_range.min(t_exit), &stop)),
+            _ => 0.0,
+        };
+        // The mask pays for itself when the cover is a small part of the
+        // sphere (most of the POI observed); when the boxes fill half of
+        // it or more, projecting them costs more than the rays it culls.
+        // Either way the gain is the same.
+        let cover_volume: f64 = cover.iter().map(|b| b.extent().product()).sum();
+        let sphere_volume = 4.0 / 3.0 * std::f64::consts::PI * poi.radius.powi(3);
+        if cover_volume >= 0.5 * sphere_volume {
+            return self.table.sum_view(view, ray_gain);
+        }
         let mask = PixelMask::of_boxes(&self.table.config.virtual_intrinsics(), view, cover);
-        self.table
-            .sum_view_masked(view, &mask, |_, ray| match exit_distance(ray, &grown) {
-                Some(t_exit) if t_exit > 0.0 => score(map.cast(ray, max_range.min(t_exit), &stop)),
-                _ => 0.0,
-            })
+        self.table.sum_view_masked(view, &mask, ray_gain)
     }
 }
 
