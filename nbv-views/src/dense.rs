@@ -120,6 +120,21 @@ impl DenseStateMap {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
 
+    /// The voxel index ranges (`lo..hi` per axis) of the sphere's bounding
+    /// box, clamped to the grid.
+    fn sphere_range(&self, center: &Point3<f64>, radius: f64) -> ([usize; 3], [usize; 3]) {
+        let lo = |a: usize| {
+            (((center[a] - radius - self.origin[a]) / self.voxel)
+                .floor()
+                .max(0.0)) as usize
+        };
+        let hi = |a: usize| {
+            (((center[a] + radius - self.origin[a]) / self.voxel).ceil())
+                .clamp(0.0, self.dims[a] as f64) as usize
+        };
+        ([lo(0), lo(1), lo(2)], [hi(0), hi(1), hi(2)])
+    }
+
     /// State of voxel `(i, j, k)`; out of bounds is unknown.
     pub fn get(&self, c: [usize; 3]) -> VoxelState {
         if c[0] < self.dims[0] && c[1] < self.dims[1] && c[2] < self.dims[2] {
@@ -397,19 +412,11 @@ impl VolumeMap for DenseStateMap {
         if radius.is_nan() || radius <= 0.0 || !center.iter().all(|v| v.is_finite()) {
             return 0;
         }
-        let lo = |a: usize| {
-            (((center[a] - radius - self.origin[a]) / self.voxel)
-                .floor()
-                .max(0.0)) as usize
-        };
-        let hi = |a: usize| {
-            (((center[a] + radius - self.origin[a]) / self.voxel).ceil())
-                .clamp(0.0, self.dims[a] as f64) as usize
-        };
+        let (lo, hi) = self.sphere_range(&center, radius);
         let mut n = 0;
-        for k in lo(2)..hi(2) {
-            for j in lo(1)..hi(1) {
-                for i in lo(0)..hi(0) {
+        for k in lo[2]..hi[2] {
+            for j in lo[1]..hi[1] {
+                for i in lo[0]..hi[0] {
                     if self.data[self.idx([i, j, k])] == VoxelState::Unknown
                         && (self.voxel_center(i, j, k) - center).norm_squared() < radius * radius
                     {
@@ -430,16 +437,7 @@ impl VolumeMap for DenseStateMap {
             return;
         }
         const CHUNK: usize = 4;
-        let lo = |a: usize| {
-            (((center[a] - radius - self.origin[a]) / self.voxel)
-                .floor()
-                .max(0.0)) as usize
-        };
-        let hi = |a: usize| {
-            (((center[a] + radius - self.origin[a]) / self.voxel).ceil())
-                .clamp(0.0, self.dims[a] as f64) as usize
-        };
-        let (lo, hi) = ([lo(0), lo(1), lo(2)], [hi(0), hi(1), hi(2)]);
+        let (lo, hi) = self.sphere_range(&center, radius);
         let chunks = |a: usize| (lo[a] / CHUNK)..hi[a].div_ceil(CHUNK);
         for ck in chunks(2) {
             for cj in chunks(1) {

@@ -148,9 +148,10 @@ fn candidates() -> Vec<Candidate> {
     v
 }
 
-#[test]
-fn target_fast_path_equals_the_plain_cast() {
-    let map = cluttered();
+/// The POI of the test maps, and the paper's gain at 64 x 48 both as
+/// `RayCastGain` (its TARGET fast path and culling) and as the plain cast of
+/// every ray (`PerRayGain` scoring `delta^2` at unknown stops).
+fn paper_gain_and_plain_cast() -> (Sphere, RayCastGain, PerRayGain<impl nbv_views::RayScore>) {
     let poi = Sphere {
         center: Point3::new(1.5, 0.0, 0.35),
         radius: 0.4,
@@ -169,6 +170,13 @@ fn target_fast_path_equals_the_plain_cast() {
         }
     })
     .unwrap();
+    (poi, fast, plain)
+}
+
+#[test]
+fn target_fast_path_equals_the_plain_cast() {
+    let map = cluttered();
+    let (poi, fast, plain) = paper_gain_and_plain_cast();
     let mut nonzero = 0;
     for b in [Behavior::Target, Behavior::Exploration] {
         for c in candidates() {
@@ -242,24 +250,7 @@ fn target_culling_by_the_unknown_cover_changes_no_gain() {
             }
         }
     }
-    let poi = Sphere {
-        center: Point3::new(1.5, 0.0, 0.35),
-        radius: 0.4,
-    };
-    let cfg = GainConfig {
-        width: 64,
-        height: 48,
-        ..Default::default()
-    };
-    let fast = RayCastGain::new(cfg).unwrap();
-    let plain = PerRayGain::new(cfg, |s: &RaySample| {
-        if s.hit.is_unknown() {
-            s.hit.distance * s.hit.distance
-        } else {
-            0.0
-        }
-    })
-    .unwrap();
+    let (poi, fast, plain) = paper_gain_and_plain_cast();
     fn check<M: VolumeMap>(
         map: &M,
         poi: &Sphere,
