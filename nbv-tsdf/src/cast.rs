@@ -11,9 +11,10 @@
 //! sub-block face. Under the rules that unknown space outside spheres does
 //! not stop (`Occupied`, `OccupiedOrUnknownInside`) a block distance field
 //! (module `distance`) first lets the ray cross the whole cube of blocks
-//! around it that holds no occupied voxel, up to the next sphere. Unallocated blocks are all unknown, so under
-//! `StopRule::Occupied`, and outside the spheres of `OccupiedOrUnknownInside`,
-//! unobserved space is skipped as fast as observed free space.
+//! around it that holds no occupied voxel, up to the next sphere.
+//! Unallocated blocks are all unknown, so under `StopRule::Occupied`, and
+//! outside the spheres of `OccupiedOrUnknownInside`, unobserved space is
+//! skipped as fast as observed free space.
 //!
 //! For `OccupiedOrUnknownInside` (the TARGET gain), each sphere is turned
 //! once per ray into two intervals of the ray parameter: where the ray is
