@@ -21,18 +21,15 @@ impl TsdfVolume {
         if !(c.iter().all(|v| v.is_finite()) && r.is_finite() && r > 0.0) {
             return;
         }
-        let vs = self.cfg.voxel_size;
-        // Voxels whose centre may be inside: index range per axis.
+        // Voxels whose centre may be inside: inclusive index range per axis.
         let mut lo = [0usize; 3];
         let mut hi = [0usize; 3];
         for a in 0..3 {
-            let g0 = ((c[a] - r - self.origin[a]) / vs - 0.5).floor();
-            let g1 = ((c[a] + r - self.origin[a]) / vs - 0.5).ceil();
-            if g1 < 0.0 || g0 >= self.dims[a] as f64 {
+            let range = self.closed_range(a, c[a] - r, c[a] + r);
+            if range.is_empty() {
                 return;
             }
-            lo[a] = g0.max(0.0) as usize;
-            hi[a] = (g1 as usize).min(self.dims[a] - 1);
+            (lo[a], hi[a]) = (range.start, range.end - 1);
         }
         let blo = lo.map(|v| v >> BLOCK_SHIFT);
         let bhi = hi.map(|v| v >> BLOCK_SHIFT);
@@ -113,14 +110,12 @@ impl TsdfVolume {
         let block = (slot != NO_BLOCK).then(|| &self.blocks[slot as usize]);
         let mut mn = [usize::MAX; 3];
         let mut mx = [0usize; 3];
-        let r2 = sphere.radius * sphere.radius;
         let base = bc.map(|v| v * BLOCK_SIDE);
         for k in base[2].max(lo[2])..=(base[2] + BLOCK_SIDE - 1).min(hi[2]) {
             for j in base[1].max(lo[1])..=(base[1] + BLOCK_SIDE - 1).min(hi[1]) {
                 for i in base[0].max(lo[0])..=(base[0] + BLOCK_SIDE - 1).min(hi[0]) {
-                    let p = self.voxel_center(i as i64, j as i64, k as i64);
-                    // The same test as the stop rule's (`Sphere::contains`).
-                    if (p - sphere.center).norm_squared() >= r2 {
+                    // The stop rule's test.
+                    if !sphere.contains(&self.voxel_center(i as i64, j as i64, k as i64)) {
                         continue;
                     }
                     let unknown = match block {

@@ -50,7 +50,7 @@ impl TsdfVolume {
     }
 
     /// Voxel range along axis `a` of the centres in the closed `[lo, hi]`.
-    fn closed_range(&self, a: usize, lo: f64, hi: f64) -> Range<usize> {
+    pub(crate) fn closed_range(&self, a: usize, lo: f64, hi: f64) -> Range<usize> {
         let mut first = usize::MAX;
         let mut end = 0;
         // The range is contiguous; find it by a scan (dims is at most a few thousand).

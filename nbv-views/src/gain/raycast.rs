@@ -76,24 +76,19 @@ impl RayCastGain {
             Behavior::Exploration => self.table.sum_view(view, |_, ray| {
                 score(map.cast(ray, max_range, &StopRule::OccupiedOrUnknown))
             }),
-            Behavior::Target => {
-                let mut cover = Vec::new();
-                map.unknown_cover(poi, &mut cover);
-                self.target_gain(map, poi, &cover, view)
-            }
+            Behavior::Target => self.target_gain(map, poi, &TargetCover::of(map, poi), view),
         }
     }
 
-    /// The TARGET gain of one view, `cover` from
-    /// [`VolumeMap::unknown_cover`] of the POI sphere.
+    /// The TARGET gain of one view.
     fn target_gain<M: VolumeMap + ?Sized>(
         &self,
         map: &M,
         poi: &Poi,
-        cover: &[Aabb],
+        cover: &TargetCover,
         view: &Isometry3<f64>,
     ) -> f64 {
-        if cover.is_empty() || !isometry_is_finite(view) {
+        if cover.boxes.is_empty() || !isometry_is_finite(view) {
             return 0.0;
         }
         let max_range = self.table.config.max_range;
@@ -109,17 +104,33 @@ impl RayCastGain {
             Some(t_exit) if t_exit > 0.0 => score(map.cast(ray, max_range.min(t_exit), &stop)),
             _ => 0.0,
         };
+        if !cover.use_mask {
+            return self.table.sum_view(view, ray_gain);
+        }
+        let mask = PixelMask::of_boxes(&self.table.config.virtual_intrinsics(), view, &cover.boxes);
+        self.table.sum_view_masked(view, &mask, ray_gain)
+    }
+}
+
+/// [`VolumeMap::unknown_cover`] of the POI sphere, and whether projecting
+/// it into each view is worth it; found once for all views of a call.
+struct TargetCover {
+    boxes: Vec<Aabb>,
+    use_mask: bool,
+}
+
+impl TargetCover {
+    fn of<M: VolumeMap + ?Sized>(map: &M, poi: &Poi) -> Self {
+        let mut boxes = Vec::new();
+        map.unknown_cover(poi, &mut boxes);
         // The mask pays for itself when the cover is a small part of the
         // sphere (most of the POI observed); when the boxes fill half of
         // it or more, projecting them costs more than the rays it culls.
         // Either way the gain is the same.
-        let cover_volume: f64 = cover.iter().map(|b| b.extent().product()).sum();
+        let cover_volume: f64 = boxes.iter().map(|b| b.extent().product()).sum();
         let sphere_volume = 4.0 / 3.0 * std::f64::consts::PI * poi.radius.powi(3);
-        if cover_volume >= 0.5 * sphere_volume {
-            return self.table.sum_view(view, ray_gain);
-        }
-        let mask = PixelMask::of_boxes(&self.table.config.virtual_intrinsics(), view, cover);
-        self.table.sum_view_masked(view, &mask, ray_gain)
+        let use_mask = cover_volume < 0.5 * sphere_volume;
+        Self { boxes, use_mask }
     }
 }
 
@@ -168,8 +179,7 @@ impl<M: VolumeMap + ?Sized> GainEvaluator<M> for RayCastGain {
             }),
             Behavior::Target => {
                 // Where the POI's unknown voxels are, once for all views.
-                let mut cover = Vec::new();
-                ctx.map.unknown_cover(ctx.poi, &mut cover);
+                let cover = TargetCover::of(ctx.map, ctx.poi);
                 par_gains(views, gains, |c| {
                     self.target_gain(ctx.map, ctx.poi, &cover, &c.view)
                 });
