@@ -545,11 +545,11 @@ impl TsdfVolume {
                 let vox = if slot == NO_BLOCK {
                     Default::default()
                 } else {
-                    self.blocks[slot as usize][voxel_linear(
+                    self.blocks[slot as usize].get(voxel_linear(
                         idx[0] as usize & BLOCK_MASK,
                         idx[1] as usize & BLOCK_MASK,
                         idx[2] as usize & BLOCK_MASK,
-                    )]
+                    ))
                 };
                 let hit = if vox.weight == 0 {
                     match stop {

@@ -5,6 +5,9 @@ use nbv_core::nalgebra::Point3;
 use nbv_core::Aabb;
 use serde::{Deserialize, Serialize};
 
+/// The largest valid [`TsdfConfig::max_weight`]: weights are stored in a `u8`.
+const MAX_WEIGHT_CAP: f32 = u8::MAX as f32;
+
 /// Parameters of a TSDF volume.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TsdfConfig {
@@ -19,7 +22,9 @@ pub struct TsdfConfig {
     /// KinFu's). Must be at least one voxel.
     pub truncation: f64,
     /// Weight cap: a voxel's weight (one per observation) never exceeds this
-    /// (default 128, KinFu's). Between 1 and 65535.
+    /// (default 128, KinFu's cap). Between 1 and 255: the weight is stored in
+    /// one byte per voxel (see the crate docs' memory layout), so weights
+    /// saturate at 255 at most. Rounded to the nearest integer.
     pub max_weight: f32,
     /// Carve free space along the whole ray from the camera to the surface
     /// (default true). When false only the blocks that the truncation band
@@ -81,11 +86,11 @@ impl TsdfConfig {
                 "finite and >= voxel_size",
             ));
         }
-        if !self.max_weight.is_finite() || !(1.0..=65535.0).contains(&self.max_weight) {
+        if !self.max_weight.is_finite() || !(1.0..=MAX_WEIGHT_CAP).contains(&self.max_weight) {
             return Err(bad(
                 "max_weight",
                 self.max_weight as f64,
-                "between 1 and 65535",
+                "between 1 and 255: the weight is stored in one byte per voxel, so cap it at 255 at most; KinFu's default is 128",
             ));
         }
         if let Some(r) = self.carve_no_return {
@@ -102,5 +107,45 @@ impl TsdfConfig {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::TsdfConfig;
+    use crate::error::TsdfError;
+
+    /// `max_weight` must fit the one-byte weight: 255 is valid, 300 is an
+    /// error that names the field and says why and what to use.
+    #[test]
+    fn max_weight_must_fit_one_byte() {
+        let mut c = TsdfConfig {
+            max_weight: 255.0,
+            ..TsdfConfig::default()
+        };
+        assert!(c.validate().is_ok());
+        c.max_weight = 1.0;
+        assert!(c.validate().is_ok());
+        for bad in [300.0, 255.5, 65535.0, 0.5, f32::INFINITY] {
+            c.max_weight = bad;
+            let e = c.validate().unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    TsdfError::InvalidConfig {
+                        field: "max_weight",
+                        ..
+                    }
+                ),
+                "{e:?}"
+            );
+            if bad == 300.0 {
+                let msg = e.to_string();
+                assert!(msg.contains("max_weight = 300"), "{msg}");
+                assert!(msg.contains("one byte"), "{msg}");
+                assert!(msg.contains("255"), "{msg}");
+            }
+        }
     }
 }

@@ -121,7 +121,7 @@ impl TsdfVolume {
                     let unknown = match block {
                         None => true,
                         Some(b) => {
-                            b[voxel_linear(i - base[0], j - base[1], k - base[2])].weight == 0
+                            !b.is_observed(voxel_linear(i - base[0], j - base[1], k - base[2]))
                         }
                     };
                     if unknown && self.enterable([i, j, k], sphere) {

@@ -25,8 +25,7 @@
 //! no observation is freed again.
 
 use crate::volume::{
-    summarize, voxel_linear, Block, TsdfVolume, Voxel, BLOCK_SIDE, BLOCK_VOXELS, NO_BLOCK,
-    SUPER_SIDE, TSDF_SCALE,
+    summarize, voxel_linear, Block, TsdfVolume, BLOCK_SIDE, NO_BLOCK, SUPER_SIDE, TSDF_SCALE,
 };
 use nbv_core::geom::isometry_is_finite;
 use nbv_core::nalgebra::{Matrix3, Point3, Vector3};
@@ -84,7 +83,8 @@ struct Kernel<'a> {
     cx: f32,
     cy: f32,
     trunc: f32,
-    max_weight: u16,
+    /// [`crate::TsdfConfig::max_weight`], rounded (validated to `1..=255`).
+    max_weight: u8,
     /// Camera-frame offset of one voxel step along grid x, y, z.
     step: [Vector3<f32>; 3],
 }
@@ -372,7 +372,7 @@ impl TsdfVolume {
         for &b in &scratch.touched {
             if self.index[b] == NO_BLOCK {
                 self.index[b] = self.blocks.len() as u32;
-                self.blocks.push(Box::new([Voxel::default(); BLOCK_VOXELS]));
+                self.blocks.push(Block::boxed());
                 self.block_coord.push(b as u32);
             }
         }
@@ -398,7 +398,7 @@ impl TsdfVolume {
             cx: cx as f32,
             cy: cy as f32,
             trunc,
-            max_weight: self.cfg.max_weight.round() as u16,
+            max_weight: self.cfg.max_weight.round() as u8,
             step: [
                 rf.column(0) * vs as f32,
                 rf.column(1) * vs as f32,
@@ -457,7 +457,7 @@ impl TsdfVolume {
             let mut keep = first_new;
             for slot in first_new..self.blocks.len() {
                 let b = self.block_coord[slot] as usize;
-                if self.blocks[slot].iter().any(|v| v.weight > 0) {
+                if self.blocks[slot].weight.iter().any(|&w| w > 0) {
                     self.blocks.swap(keep, slot);
                     self.block_coord.swap(keep, slot);
                     self.index[b] = keep as u32;
@@ -518,7 +518,11 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
         for y in 0..ext[1] {
             let row = base + k.step[1] * y as f32 + k.step[2] * z as f32;
             let start = voxel_linear(0, y, z);
-            for (x, vox) in block[start..start + ext[0]].iter_mut().enumerate() {
+            let (tsdf, weight) = (&mut block.tsdf, &mut block.weight);
+            let voxels = tsdf[start..start + ext[0]]
+                .iter_mut()
+                .zip(&mut weight[start..start + ext[0]]);
+            for (x, (f, w)) in voxels.enumerate() {
                 let p = row + k.step[0] * x as f32;
                 if p.z <= 1e-4 {
                     continue;
@@ -547,32 +551,33 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
                 } else {
                     continue;
                 };
-                changed += fuse_voxel(vox, obs, k.max_weight) as u32;
+                changed += fuse_voxel(f, w, obs, k.max_weight) as u32;
             }
         }
     }
     changed
 }
 
-/// The running average of one voxel with an observation `obs` (fraction
-/// of the truncation, `[-1, 1]`); returns whether the voxel changed.
+/// The running average of one voxel (quantised TSDF value `tsdf`, weight
+/// `weight`) with an observation `obs` (fraction of the truncation,
+/// `[-1, 1]`); returns whether the voxel changed. The new weight is
+/// `min(w + 1, max_weight)` (`max_weight <= 255`, so the `u8` never wraps).
 #[inline(always)]
-fn fuse_voxel(vox: &mut Voxel, obs: f32, max_weight: u16) -> bool {
-    if obs == 1.0 && vox.tsdf == TSDF_SCALE as i16 && vox.weight > 0 {
+fn fuse_voxel(tsdf: &mut i16, weight: &mut u8, obs: f32, max_weight: u8) -> bool {
+    let w = *weight;
+    let nw = w.saturating_add(1).min(max_weight);
+    if obs == 1.0 && *tsdf == TSDF_SCALE as i16 && w > 0 {
         // (1 w + 1) / (w + 1) = 1, which the average below rounds back to
         // 32767 (tested): only the weight moves, without the division.
-        let nw = vox.weight.saturating_add(1).min(max_weight);
-        let changed = nw != vox.weight;
-        vox.weight = nw;
-        return changed;
+        *weight = nw;
+        return nw != w;
     }
-    let w0 = vox.weight as f32;
-    let f = (vox.tsdf as f32 * (1.0 / TSDF_SCALE) * w0 + obs) / (w0 + 1.0);
+    let w0 = w as f32;
+    let f = (*tsdf as f32 * (1.0 / TSDF_SCALE) * w0 + obs) / (w0 + 1.0);
     let q = round_to_i16(f * TSDF_SCALE);
-    let nw = vox.weight.saturating_add(1).min(max_weight);
-    let changed = q != vox.tsdf || nw != vox.weight;
-    vox.tsdf = q;
-    vox.weight = nw;
+    let changed = q != *tsdf || nw != w;
+    *tsdf = q;
+    *weight = nw;
     changed
 }
 
@@ -596,13 +601,14 @@ fn round_to_i16(x: f32) -> i16 {
 /// the grid gets the observation `f_obs = 1` (what [`update_block`] would
 /// compute for each of them, without projecting them); returns the number
 /// of voxels that changed.
-fn update_free_block(block: &mut Block, max_weight: u16, ext: [usize; 3]) -> u32 {
+fn update_free_block(block: &mut Block, max_weight: u8, ext: [usize; 3]) -> u32 {
     let mut changed = 0u32;
+    let (tsdf, weight) = (&mut block.tsdf, &mut block.weight);
     for z in 0..ext[2] {
         for y in 0..ext[1] {
-            let start = voxel_linear(0, y, z);
-            for vox in &mut block[start..start + ext[0]] {
-                changed += fuse_voxel(vox, 1.0, max_weight) as u32;
+            let row = voxel_linear(0, y, z)..voxel_linear(0, y, z) + ext[0];
+            for (f, w) in tsdf[row.clone()].iter_mut().zip(&mut weight[row]) {
+                changed += fuse_voxel(f, w, 1.0, max_weight) as u32;
             }
         }
     }
@@ -673,27 +679,39 @@ mod tests {
     /// gives what the running average gives, for every weight.
     #[test]
     fn saturated_free_shortcut_equals_the_average() {
-        for w in 1..=u16::MAX {
-            let v = super::Voxel {
-                tsdf: 32767,
-                weight: w,
-            };
+        for w in 1..=u8::MAX {
             let w0 = w as f32;
-            let f = (v.tsdf as f32 * (1.0 / super::TSDF_SCALE) * w0 + 1.0) / (w0 + 1.0);
+            let f = (32767.0 * (1.0 / super::TSDF_SCALE) * w0 + 1.0) / (w0 + 1.0);
             assert_eq!(
                 super::round_to_i16(f * super::TSDF_SCALE),
                 32767,
                 "weight {w}"
             );
-            let mut a = v;
-            super::fuse_voxel(&mut a, 1.0, u16::MAX);
-            assert_eq!(
-                a,
-                super::Voxel {
-                    tsdf: 32767,
-                    weight: w.saturating_add(1)
+            let (mut tsdf, mut weight) = (32767i16, w);
+            super::fuse_voxel(&mut tsdf, &mut weight, 1.0, u8::MAX);
+            assert_eq!((tsdf, weight), (32767, w.saturating_add(1)));
+        }
+    }
+
+    /// The `u8` weight update is the `u16` one of the 4-byte layout for
+    /// every weight and cap up to 255: `min(w + 1, max_weight)`, and the
+    /// average computed from the same `f32` weight.
+    #[test]
+    fn weight_update_matches_the_u16_rule() {
+        for max_weight in [1u8, 2, 4, 128, 254, 255] {
+            for w in 0..=u8::MAX {
+                for (tsdf0, obs) in [(32767i16, 1.0f32), (-1200, 0.25), (5000, -1.0), (0, 1.0)] {
+                    let want_w = (w as u16).saturating_add(1).min(max_weight as u16);
+                    let w0 = w as f32;
+                    let f = (tsdf0 as f32 * (1.0 / super::TSDF_SCALE) * w0 + obs) / (w0 + 1.0);
+                    let want_f = super::round_to_i16(f * super::TSDF_SCALE);
+                    let (mut tsdf, mut weight) = (tsdf0, w);
+                    let changed = super::fuse_voxel(&mut tsdf, &mut weight, obs, max_weight);
+                    assert_eq!(weight as u16, want_w, "w {w} cap {max_weight}");
+                    assert_eq!(tsdf, want_f, "w {w} cap {max_weight} f {tsdf0} obs {obs}");
+                    assert_eq!(changed, (tsdf, weight) != (tsdf0, w));
                 }
-            );
+            }
         }
     }
 

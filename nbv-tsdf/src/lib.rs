@@ -35,15 +35,21 @@
 //! block holds unknown voxels and whether it holds occupied voxels (an
 //! unallocated block is all unknown), and a dense `u16` says the same of
 //! each of its eight 4^3-voxel sub-blocks. Unknown space therefore costs 7
-//! bytes per 512 voxels; observed space costs 4 bytes per voxel: the TSDF value is
-//! stored as an `i16` fraction of the truncation distance (a resolution of
-//! `truncation / 32767`, about 1 micrometre at the default 3 cm) and the
-//! weight as a `u16` observation count. All arithmetic (fusion, marching,
-//! interpolation) is done in `f32`. The quantised value is the reason the
-//! paper's map (6 x 5 x 1.5 m at 1.1 cm, 34 M voxels) fits in about 140 MB
-//! even when all of it has been observed (8-byte `f32` pairs would need
-//! 290 MB), and the apartment (10 x 10 x 2.5 m, 188 M voxels) in about 250 MB
-//! when a third of it has been observed.
+//! bytes per 512 voxels; observed space costs 3 bytes per voxel. A block is
+//! a struct of arrays (512 `i16` TSDF values, then 512 `u8` weights: 1536
+//! bytes, no padding): the TSDF value is stored as an `i16` fraction of the
+//! truncation distance (a resolution of `truncation / 32767`, about 1
+//! micrometre at the default 3 cm) and the weight as a `u8` observation
+//! count, so weights saturate at 255 at most ([`TsdfConfig::max_weight`] is
+//! validated to `1..=255`; KinFu's default cap, 128, is the default). All
+//! arithmetic (fusion, marching, interpolation) is done in `f32`; [`Voxel`]
+//! is the by-value view of one voxel. The quantised value and the one-byte
+//! weight are why the paper's map (6 x 5 x 1.5 m at 1.1 cm, 34 M voxels)
+//! fits in 111 MB even when every block of it has been observed (a 4-byte
+//! `i16` + `u16` layout needed 147 MB, 8-byte `f32` pairs would need
+//! 290 MB), and the apartment (10 x 10 x 2.5 m, 188 M voxels) in 197 MB
+//! when a third of its blocks have been observed (measured with
+//! [`TsdfVolume::memory_bytes`]).
 //!
 //! The summary arrays are what `cast` reads first: a ray skips a whole
 //! super-block (35 cm at the default voxel size), block (8.8 cm) or

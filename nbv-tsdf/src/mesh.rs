@@ -294,7 +294,7 @@ impl TsdfVolume {
                 for z in 0..ext[2] {
                     for y in 0..ext[1] {
                         for x in 0..ext[0] {
-                            let v0 = block[(z * BLOCK_SIDE + y) * BLOCK_SIDE + x];
+                            let v0 = block.get((z * BLOCK_SIDE + y) * BLOCK_SIDE + x);
                             if v0.weight == 0 {
                                 continue;
                             }

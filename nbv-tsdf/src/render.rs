@@ -56,7 +56,7 @@ impl TsdfVolume {
                 let off = (c & 1)
                     + ((c >> 1) & 1) * BLOCK_SIDE
                     + ((c >> 2) & 1) * BLOCK_SIDE * BLOCK_SIDE;
-                let v = block[l0 + off];
+                let v = block.get(l0 + off);
                 if v.weight == 0 {
                     return None;
                 }

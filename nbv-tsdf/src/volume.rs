@@ -29,16 +29,19 @@ pub(crate) const HAS_OCCUPIED: u8 = 2;
 /// Scale of the quantised TSDF value: `f = q / TSDF_SCALE`, `f` in `[-1, 1]`.
 pub(crate) const TSDF_SCALE: f32 = 32767.0;
 
-/// One voxel: the TSDF value as a fraction of the truncation distance,
-/// quantised to `i16` (`f = tsdf / 32767`, in `[-1, 1]`), and the weight
-/// (number of observations, capped at [`TsdfConfig::max_weight`]).
+/// One voxel, by value: the TSDF value as a fraction of the truncation
+/// distance, quantised to `i16` (`f = tsdf / 32767`, in `[-1, 1]`), and the
+/// weight (number of observations, capped at [`TsdfConfig::max_weight`],
+/// at most 255). The volume does not store `Voxel`s: its blocks keep the
+/// two fields in separate arrays (3 bytes per voxel, see the crate docs);
+/// this is the view that [`TsdfVolume::voxel`] returns and
+/// [`TsdfVolume::set_voxel`] takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[repr(C)]
 pub struct Voxel {
     /// Quantised TSDF value, `f * 32767`.
     pub tsdf: i16,
-    /// Weight; 0 = unknown.
-    pub weight: u16,
+    /// Weight; 0 = unknown. One byte: weights saturate at 255 at most.
+    pub weight: u8,
 }
 
 impl Voxel {
@@ -61,8 +64,59 @@ impl Voxel {
     }
 }
 
-/// A dense block of voxels, `voxels[(z * 8 + y) * 8 + x]`.
-pub(crate) type Block = [Voxel; BLOCK_VOXELS];
+/// A dense block of 8 x 8 x 8 voxels as a struct of arrays (1536 bytes, 3
+/// per voxel): voxel `(x, y, z)` of the block is entry
+/// [`voxel_linear`]`(x, y, z) = (z * 8 + y) * 8 + x` of both arrays.
+#[derive(Clone, PartialEq, Eq)]
+pub(crate) struct Block {
+    /// Quantised TSDF values (see [`Voxel::tsdf`]).
+    pub(crate) tsdf: [i16; BLOCK_VOXELS],
+    /// Weights; 0 = unknown (see [`Voxel::weight`]).
+    pub(crate) weight: [u8; BLOCK_VOXELS],
+}
+
+impl Block {
+    /// An all-unknown block.
+    pub(crate) const EMPTY: Block = Block {
+        tsdf: [0; BLOCK_VOXELS],
+        weight: [0; BLOCK_VOXELS],
+    };
+
+    /// A new boxed all-unknown block.
+    #[inline]
+    pub(crate) fn boxed() -> Box<Block> {
+        Box::new(Self::EMPTY)
+    }
+
+    /// Voxel `i` (a [`voxel_linear`] index) by value.
+    #[inline]
+    pub(crate) fn get(&self, i: usize) -> Voxel {
+        Voxel {
+            tsdf: self.tsdf[i],
+            weight: self.weight[i],
+        }
+    }
+
+    /// Stores voxel `i` (a [`voxel_linear`] index).
+    #[inline]
+    pub(crate) fn set(&mut self, i: usize, v: Voxel) {
+        self.tsdf[i] = v.tsdf;
+        self.weight[i] = v.weight;
+    }
+
+    /// Whether voxel `i` has been observed (`w > 0`).
+    #[inline]
+    pub(crate) fn is_observed(&self, i: usize) -> bool {
+        self.weight[i] > 0
+    }
+
+    /// KinFu state of voxel `i`.
+    #[inline]
+    #[cfg_attr(not(test), allow(dead_code))] // the queries test the fields directly
+    pub(crate) fn state(&self, i: usize) -> VoxelState {
+        self.get(i).state()
+    }
+}
 
 /// A TSDF volume with KinFu semantics over a box: a sparse set of dense
 /// 8 x 8 x 8 voxel blocks (see the crate docs). Implements
@@ -91,7 +145,7 @@ pub struct TsdfVolume {
     /// Super-blocks along x, y, z.
     pub(crate) sdims: [usize; 3],
     /// Allocated blocks. Boxed so that growing the vector moves pointers,
-    /// not 2 KiB blocks (no transient doubling of the map's memory).
+    /// not 1.5 KiB blocks (no transient doubling of the map's memory).
     #[allow(clippy::vec_box)]
     pub(crate) blocks: Vec<Box<Block>>,
     /// Block coordinate (linear) of each slot.
@@ -171,8 +225,10 @@ impl TsdfVolume {
         self.blocks.len()
     }
 
-    /// Bytes used by the volume: the block index and summary, the allocated
-    /// blocks and their bookkeeping.
+    /// Bytes used by the volume: the block index and summaries, the
+    /// distance field when computed, the allocated blocks (1536 bytes each)
+    /// and their bookkeeping (box pointers, block coordinates). Not counted:
+    /// the integration scratch and the allocator's overhead.
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Self>()
             + self.index.capacity() * 4
@@ -189,7 +245,7 @@ impl TsdfVolume {
     pub fn observed_voxels(&self) -> usize {
         self.blocks
             .iter()
-            .map(|b| b.iter().filter(|v| v.weight > 0).count())
+            .map(|b| b.weight.iter().filter(|&&w| w > 0).count())
             .sum()
     }
 
@@ -197,7 +253,13 @@ impl TsdfVolume {
     pub fn occupied_voxels(&self) -> usize {
         self.blocks
             .iter()
-            .map(|b| b.iter().filter(|v| v.weight > 0 && v.tsdf < 0).count())
+            .map(|b| {
+                b.weight
+                    .iter()
+                    .zip(&b.tsdf)
+                    .filter(|&(&w, &f)| w > 0 && f < 0)
+                    .count()
+            })
             .sum()
     }
 
@@ -225,7 +287,7 @@ impl TsdfVolume {
         if slot == NO_BLOCK {
             return Voxel::default();
         }
-        self.blocks[slot as usize][voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK)]
+        self.blocks[slot as usize].get(voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK))
     }
 
     /// Integer grid coordinates of the voxel containing `p` (may be outside
@@ -296,12 +358,15 @@ impl TsdfVolume {
         let b = self.block_linear(bc[0], bc[1], bc[2]);
         if self.index[b] == NO_BLOCK {
             self.index[b] = self.blocks.len() as u32;
-            self.blocks.push(Box::new([Voxel::default(); BLOCK_VOXELS]));
+            self.blocks.push(Block::boxed());
             self.block_coord.push(b as u32);
         }
         let ext = self.block_extent(bc);
         let block = &mut self.blocks[self.index[b] as usize];
-        block[voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK)] = v;
+        block.set(
+            voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK),
+            v,
+        );
         (self.summary[b], self.sub_summary[b]) = summarize(block, ext);
         self.distance = std::sync::OnceLock::new();
         self.update_super(bc);
@@ -382,13 +447,15 @@ pub(crate) fn summarize(block: &Block, ext: [usize; 3]) -> (u8, u16) {
     let mut sub = 0u16;
     for z in 0..ext[2] {
         for y in 0..ext[1] {
-            let row = &block[voxel_linear(0, y, z)..voxel_linear(0, y, z) + ext[0]];
+            let start = voxel_linear(0, y, z);
+            let row = start..start + ext[0];
             let base = (z >> 2) * 4 + (y >> 2) * 2;
-            for (x, v) in row.iter().enumerate() {
+            let voxels = block.weight[row.clone()].iter().zip(&block.tsdf[row]);
+            for (x, (&w, &f)) in voxels.enumerate() {
                 let bit = 1u16 << (base + (x >> 2));
-                if v.weight == 0 {
+                if w == 0 {
                     sub |= bit;
-                } else if v.tsdf < 0 {
+                } else if f < 0 {
                     sub |= bit << 8;
                 }
             }
@@ -465,16 +532,20 @@ mod tests {
             seed
         };
         for case in 0..200 {
-            let mut block: Block = [Voxel::default(); BLOCK_VOXELS];
+            let mut block = Block::EMPTY;
             // Sparse or dense patterns of unknown, empty and occupied voxels.
             let density = case % 4;
-            for v in block.iter_mut() {
+            for i in 0..BLOCK_VOXELS {
                 let r = next();
                 if r % 4 < density as u64 {
-                    *v = Voxel {
+                    let v = Voxel {
                         tsdf: if r & 16 == 0 { 100 } else { -100 },
                         weight: 1,
                     };
+                    block.set(i, v);
+                    assert_eq!(block.get(i), v);
+                    assert!(block.is_observed(i));
+                    assert_eq!(block.state(i), v.state());
                 }
             }
             let ext = [
@@ -488,7 +559,7 @@ mod tests {
             for z in 0..ext[2] {
                 for y in 0..ext[1] {
                     for x in 0..ext[0] {
-                        let v = block[voxel_linear(x, y, z)];
+                        let v = block.get(voxel_linear(x, y, z));
                         let bit = (z / 4) * 4 + (y / 4) * 2 + x / 4;
                         if v.weight == 0 {
                             want_s |= HAS_UNKNOWN;
@@ -502,7 +573,8 @@ mod tests {
             }
             assert_eq!((s, sub), (want_s, want_sub), "case {case}, ext {ext:?}");
         }
-        let all_unknown = summarize(&[Voxel::default(); BLOCK_VOXELS], [8, 8, 8]);
+        let all_unknown = summarize(&Block::EMPTY, [8, 8, 8]);
+        assert_eq!(std::mem::size_of::<Block>(), 3 * BLOCK_VOXELS);
         assert_eq!(all_unknown, (HAS_UNKNOWN, SUB_ALL_UNKNOWN));
     }
 }

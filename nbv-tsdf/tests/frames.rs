@@ -267,8 +267,9 @@ fn paper_map_fits_the_memory_budget() {
         }
     }
     let full = map.memory_bytes();
+    println!("a fully observed paper map costs {full} bytes");
     assert!(
-        full < 150_000_000,
+        full < 140_000_000,
         "a fully observed paper map costs {full} bytes"
     );
 }
