@@ -23,6 +23,14 @@
 //! parallel, one rayon task per block, so the result is the same for any
 //! number of threads. A block that was allocated for the frame but received
 //! no observation is freed again.
+//!
+//! Speed. The per-block kernel updates eight voxels of a block row per
+//! AVX2 vector where the CPU has AVX2 (detected at run time; the same
+//! arithmetic as the per-voxel code, bit for bit, tested), and otherwise
+//! runs a lane-wise form of it that the compiler vectorises for the
+//! baseline target. The depth preprocessing (effective depth, edges,
+//! tiles) is parallel over rows, and band mode skips a pixel whose block
+//! range equals the previous pixel's.
 
 use crate::volume::{
     summarize, voxel_linear, Block, TsdfVolume, BLOCK_SIDE, NO_BLOCK, SUPER_SIDE, TSDF_SCALE,
@@ -112,54 +120,77 @@ impl TsdfVolume {
         };
         let (min_r, max_r) = (intr.min_range as f32, intr.max_range as f32);
         scratch.depth.clear();
-        let mut valid = 0usize;
-        scratch.depth.extend(frame.image.data.iter().map(|&d| {
-            if d.is_finite() && d > 0.0 && d <= max_r {
-                if d >= min_r {
-                    valid += 1;
-                    d
-                } else {
-                    0.0
+        scratch.depth.resize(w * h, 0.0);
+        // Per row: valid pixels and the deepest effective depth.
+        let (valid, far) = scratch
+            .depth
+            .par_chunks_mut(w)
+            .zip(frame.image.data.par_chunks(w))
+            .map(|(out, row)| {
+                let (mut n, mut far) = (0usize, 0.0f32);
+                let no_return = carve.unwrap_or(0.0);
+                for (o, &d) in out.iter_mut().zip(row) {
+                    // Selects, not branches.
+                    let ret = d.abs() < f32::INFINITY && d > 0.0 && d <= max_r;
+                    let ok = ret & (d >= min_r);
+                    *o = if ret {
+                        if ok {
+                            d
+                        } else {
+                            0.0
+                        }
+                    } else {
+                        no_return
+                    };
+                    n += ok as usize;
+                    far = far.max(o.abs());
                 }
-            } else {
-                carve.unwrap_or(0.0)
-            }
-        }));
+                (n, far)
+            })
+            .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1)));
         if valid == 0 && carve.is_none() {
             self.scratch = scratch;
             return Ok(IntegrationStats::default());
         }
         let trunc = self.cfg.truncation as f32;
         mark_edges(&scratch.depth, w, h, trunc, &mut scratch.edge);
+        let band = !self.cfg.carve_free_space;
 
-        // Depth tiles.
+        // Depth tiles (full carving only), parallel over rows of tiles.
         let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));
         scratch.tiles.clear();
-        scratch.tiles.resize(
-            tw * th,
-            [f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY],
-        );
         scratch.tile_full.clear();
-        scratch.tile_full.resize(tw * th, true);
-        let mut far = 0.0f32;
-        for v in 0..h {
-            let row = &scratch.depth[v * w..(v + 1) * w];
-            for (u, &d) in row.iter().enumerate() {
-                let ti = (v / TILE) * tw + u / TILE;
-                if d <= 0.0 {
-                    scratch.tile_full[ti] = false;
-                }
-                if d == 0.0 {
-                    continue;
-                }
-                let t = &mut scratch.tiles[ti];
-                if d > 0.0 {
-                    t[0] = t[0].min(d);
-                    t[1] = t[1].max(d);
-                }
-                t[2] = t[2].max(d.abs());
-                far = far.max(d.abs());
-            }
+        if !band {
+            scratch.tiles.resize(
+                tw * th,
+                [f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY],
+            );
+            scratch.tile_full.resize(tw * th, true);
+            let depth = &scratch.depth;
+            scratch
+                .tiles
+                .par_chunks_mut(tw)
+                .zip(scratch.tile_full.par_chunks_mut(tw))
+                .enumerate()
+                .for_each(|(ty, (tiles, full))| {
+                    for v in ty * TILE..((ty + 1) * TILE).min(h) {
+                        for (u, &d) in depth[v * w..(v + 1) * w].iter().enumerate() {
+                            let ti = u / TILE;
+                            if d <= 0.0 {
+                                full[ti] = false;
+                            }
+                            if d == 0.0 {
+                                continue;
+                            }
+                            let t = &mut tiles[ti];
+                            if d > 0.0 {
+                                t[0] = t[0].min(d);
+                                t[1] = t[1].max(d);
+                            }
+                            t[2] = t[2].max(d.abs());
+                        }
+                    }
+                });
         }
 
         // Camera: world -> camera.
@@ -167,7 +198,6 @@ impl TsdfVolume {
         let r_cw: Matrix3<f64> = cam.rotation.to_rotation_matrix().into_inner();
         let t_cw = cam.translation.vector;
         let vs = self.cfg.voxel_size;
-        let band = !self.cfg.carve_free_space;
 
         // Candidate block range: the frustum's box, grown by one block.
         let zf = far as f64 + self.cfg.truncation;
@@ -290,54 +320,75 @@ impl TsdfVolume {
             }
             let marks = &scratch.marks;
             let depth = &scratch.depth;
-            // In block units: the camera centre, and each pixel's ray
-            // R (x, y, 1) as the row's ray at u = 0 plus u steps along x.
+            // In block units (f32): the camera centre, and each pixel's
+            // ray R (x, y, 1) as the row's ray at u = 0 plus u steps along x.
             let inv_b = 1.0 / bsize;
             let rot = frame.pose.rotation.to_rotation_matrix().into_inner();
-            let cam_b = (frame.pose.translation.vector - origin) * inv_b;
-            let du = rot.column(0) * (inv_b / fx);
-            let pad = 0.5 * vs * inv_b;
-            let tr = trunc as f64;
+            let cam_b = ((frame.pose.translation.vector - origin) * inv_b).cast::<f32>();
+            let du = (rot.column(0) * (inv_b / fx)).cast::<f32>();
+            let pad = (0.5 * vs * inv_b) as f32;
+            let n = [bdims[0] as f32, bdims[1] as f32, bdims[2] as f32];
+            let (sy, sz) = (bdims[0], bdims[0] * bdims[1]);
             (0..h).into_par_iter().for_each(|v| {
-                let row0 = rot * Vector3::new(-cx / fx, (v as f64 - cy) / fy, 1.0) * inv_b;
-                let mut last = ([usize::MAX; 3], [0usize; 3]);
-                for u in 0..w {
-                    let d = depth[v * w + u];
+                let row0 =
+                    (rot * Vector3::new(-cx / fx, (v as f64 - cy) / fy, 1.0) * inv_b).cast::<f32>();
+                let mut last = [usize::MAX; 6];
+                let mark = |b: usize| {
+                    // Read first: a store would bounce the cache line
+                    // between the threads.
+                    let m = &marks[b];
+                    if m.load(Ordering::Relaxed) == 0 {
+                        m.store(1, Ordering::Relaxed);
+                    }
+                };
+                for (u, &d) in depth[v * w..(v + 1) * w].iter().enumerate() {
                     if d <= 0.0 {
                         continue;
                     }
-                    let ray = row0 + du * u as f64;
-                    let a = cam_b + ray * (d as f64 - tr);
-                    let b = cam_b + ray * (d as f64 + tr);
-                    let mut lo = [0usize; 3];
-                    let mut hi = [0usize; 3];
+                    // (u < 2^31: the i32 conversion is one instruction.)
+                    let ray = row0 + du * (u as i32 as f32);
+                    let a = cam_b + ray * (d - trunc);
+                    let b = cam_b + ray * (d + trunc);
+                    let mut r = [0usize; 6];
                     let mut inside = true;
                     for ax in 0..3 {
                         // Block range floor(l) ..= floor(r), clamped (the
                         // truncating casts are floors for values >= 0).
                         let l = a[ax].min(b[ax]) - pad;
-                        let r = a[ax].max(b[ax]) + pad;
-                        let n = bdims[ax];
-                        if !(r >= 0.0 && l < n as f64) {
-                            inside = false;
-                            break;
+                        let h = a[ax].max(b[ax]) + pad;
+                        inside &= h >= 0.0 && l < n[ax];
+                        // Clamped into [0, n - 1] (the values outside
+                        // are not used), so the conversion is exact.
+                        // SAFETY: both values are finite (a finite pose
+                        // and depth) and within [0, n - 1] < 2^31.
+                        unsafe {
+                            r[ax] = l.clamp(0.0, n[ax] - 1.0).to_int_unchecked::<i32>() as usize;
+                            r[3 + ax] =
+                                h.clamp(0.0, n[ax] - 1.0).to_int_unchecked::<i32>() as usize;
                         }
-                        lo[ax] = l.max(0.0) as usize;
-                        hi[ax] = (r as usize).min(n - 1);
                     }
                     // Neighbouring pixels mostly mark the blocks just marked.
-                    if !inside || (lo, hi) == last {
+                    let same = r.iter().zip(&last).fold(0, |acc, (a, b)| acc | (a ^ b)) == 0;
+                    if !inside || same {
                         continue;
                     }
-                    last = (lo, hi);
-                    for bk in lo[2]..=hi[2] {
-                        for bj in lo[1]..=hi[1] {
-                            for bi in lo[0]..=hi[0] {
-                                // Read first: a store would bounce the
-                                // cache line between the threads.
-                                let m = &marks[(bk * bdims[1] + bj) * bdims[0] + bi];
-                                if m.load(Ordering::Relaxed) == 0 {
-                                    m.store(1, Ordering::Relaxed);
+                    last = r;
+                    let (lo, hi) = ([r[0], r[1], r[2]], [r[3], r[4], r[5]]);
+                    if hi[0] - lo[0] <= 1 && hi[1] - lo[1] <= 1 && hi[2] - lo[2] <= 1 {
+                        // At most two blocks per axis: the eight corners
+                        // (some repeated), without loops.
+                        for z in [lo[2], hi[2]] {
+                            for y in [lo[1], hi[1]] {
+                                let row = z * sz + y * sy;
+                                mark(row + lo[0]);
+                                mark(row + hi[0]);
+                            }
+                        }
+                    } else {
+                        for bk in lo[2]..=hi[2] {
+                            for bj in lo[1]..=hi[1] {
+                                for bi in lo[0]..=hi[0] {
+                                    mark(bk * sz + bj * sy + bi);
                                 }
                             }
                         }
@@ -493,24 +544,337 @@ impl TsdfVolume {
 /// Marks the surface pixels on depth discontinuities (see `IntegrateScratch::edge`).
 fn mark_edges(depth: &[f32], w: usize, h: usize, trunc: f32, edge: &mut Vec<u8>) {
     edge.clear();
-    edge.resize(w * h, 0);
-    edge.par_chunks_mut(w).enumerate().for_each(|(v, row)| {
-        for (u, e) in row.iter_mut().enumerate() {
-            let d = depth[v * w + u];
-            if d <= 0.0 {
-                continue;
+    edge.resize(w * h + EDGE_PAD, 0);
+    edge[..w * h]
+        .par_chunks_mut(w)
+        .enumerate()
+        .for_each(|(v, row)| {
+            // A missing neighbour (image border) is replaced by the pixel
+            // itself, which is never a jump; the tests are selects, not
+            // branches.
+            let cur = &depth[v * w..(v + 1) * w];
+            let up = if v > 0 {
+                &depth[(v - 1) * w..v * w]
+            } else {
+                cur
+            };
+            let down = if v + 1 < h {
+                &depth[(v + 1) * w..(v + 2) * w]
+            } else {
+                cur
+            };
+            for (u, e) in row.iter_mut().enumerate() {
+                let d = cur[u];
+                let left = if u > 0 { cur[u - 1] } else { d };
+                let right = if u + 1 < w { cur[u + 1] } else { d };
+                let jump = |n: f32| (n <= 0.0) | ((n - d).abs() > trunc);
+                *e = ((d > 0.0) & (jump(left) | jump(right) | jump(up[u]) | jump(down[u]))) as u8;
             }
-            let jump = |n: f32| n <= 0.0 || (n - d).abs() > trunc;
-            *e = ((u > 0 && jump(depth[v * w + u - 1]))
-                || (u + 1 < w && jump(depth[v * w + u + 1]))
-                || (v > 0 && jump(depth[(v - 1) * w + u]))
-                || (v + 1 < h && jump(depth[(v + 1) * w + u]))) as u8;
-        }
-    });
+        });
 }
 
-/// Updates one block (voxels with `sdf < -trunc` are skipped); returns the number of voxels that changed.
+/// Bytes after the last pixel of the edge image, so that the AVX2 kernel
+/// can read each pixel's edge flag as a 4-byte lane.
+const EDGE_PAD: usize = 3;
+
+/// Updates one block (voxels with `sdf < -trunc` are skipped); returns the
+/// number of voxels that changed.
+///
+/// Where the CPU has AVX2 (detected at run time), eight voxels of a block
+/// row are updated per vector by `update_block_avx2`: the results are bit
+/// for bit those of the per-voxel code (the same IEEE operations in the
+/// same order, no fused multiply-add; tested against it).
 fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usize; 3]) -> u32 {
+    let pixels = k.width * k.height;
+    #[cfg(target_arch = "x86_64")]
+    if pixels <= i32::MAX as usize
+        && k.depth.len() >= pixels
+        && k.edge.len() >= pixels + EDGE_PAD
+        && std::arch::is_x86_feature_detected!("avx2")
+    {
+        // SAFETY: the CPU supports AVX2 (checked just above), and the
+        // image sizes are those the kernel requires.
+        return unsafe { avx2::update_block(block, k, base, ext) };
+    }
+    if pixels > u32::MAX as usize {
+        // Pixel indices past 32 bits: the per-voxel kernel.
+        return update_block_reference(block, k, base, ext);
+    }
+    update_block_rows(block, k, base, ext)
+}
+
+/// The AVX2 kernel of [`update_block`].
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{Block, Kernel, TSDF_SCALE};
+    use crate::volume::voxel_linear;
+    use nbv_core::nalgebra::Vector3;
+    use std::arch::x86_64::*;
+
+    /// One block, eight voxels (a row along x) per vector. Lane for lane
+    /// the operations of `update_block_reference` and `fused`: the
+    /// projection, the pixel lookup (gathers), the observation and the
+    /// running average, with the voxels that take no observation blended
+    /// back unchanged.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2; `k.depth` must hold `width * height`
+    /// pixels and `k.edge` `EDGE_PAD` bytes more, with `width * height`
+    /// at most `i32::MAX`.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn update_block(
+        block: &mut Block,
+        k: &Kernel<'_>,
+        base: Vector3<f32>,
+        ext: [usize; 3],
+    ) -> u32 {
+        let mut changed = 0u32;
+        let xs = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
+        let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let in_ext = _mm256_cmpgt_epi32(_mm256_set1_epi32(ext[0] as i32), lanes);
+        let (sx, sy, sz) = (
+            _mm256_set1_ps(k.step[0].x),
+            _mm256_set1_ps(k.step[0].y),
+            _mm256_set1_ps(k.step[0].z),
+        );
+        let (fx, fy, cx, cy) = (
+            _mm256_set1_ps(k.fx),
+            _mm256_set1_ps(k.fy),
+            _mm256_set1_ps(k.cx),
+            _mm256_set1_ps(k.cy),
+        );
+        let half = _mm256_set1_ps(0.5);
+        let one = _mm256_set1_ps(1.0);
+        let zero = _mm256_setzero_ps();
+        let near = _mm256_set1_ps(1e-4);
+        let (wf, hf) = (
+            _mm256_set1_ps(k.width as f32),
+            _mm256_set1_ps(k.height as f32),
+        );
+        let width = _mm256_set1_epi32(k.width as i32);
+        let neg_trunc = _mm256_set1_ps(-k.trunc);
+        let inv_trunc = _mm256_set1_ps(1.0 / k.trunc);
+        let sign = _mm256_set1_ps(-0.0);
+        let unit = _mm256_set1_ps(1.0 / TSDF_SCALE);
+        let scale = _mm256_set1_ps(TSDF_SCALE);
+        let qmax = _mm256_set1_epi32(TSDF_SCALE as i32);
+        let qmin = _mm256_set1_epi32(-(TSDF_SCALE as i32));
+        let wmax = _mm256_set1_epi32(k.max_weight as i32);
+        let ione = _mm256_set1_epi32(1);
+        let byte = _mm256_set1_epi32(0xff);
+        let depth = k.depth.as_ptr();
+        let edge = k.edge.as_ptr() as *const i32;
+        for z in 0..ext[2] {
+            for y in 0..ext[1] {
+                let row = base + k.step[1] * y as f32 + k.step[2] * z as f32;
+                let px = _mm256_add_ps(_mm256_set1_ps(row.x), _mm256_mul_ps(sx, xs));
+                let py = _mm256_add_ps(_mm256_set1_ps(row.y), _mm256_mul_ps(sy, xs));
+                let pz = _mm256_add_ps(_mm256_set1_ps(row.z), _mm256_mul_ps(sz, xs));
+                let inv = _mm256_div_ps(one, pz);
+                let u = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(fx, px), inv), cx),
+                    half,
+                );
+                let v = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(fy, py), inv), cy),
+                    half,
+                );
+                let ok = _mm256_and_ps(
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_GT_OQ>(pz, near),
+                        _mm256_and_ps(
+                            _mm256_cmp_ps::<_CMP_GE_OQ>(u, zero),
+                            _mm256_cmp_ps::<_CMP_GE_OQ>(v, zero),
+                        ),
+                    ),
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_LT_OQ>(u, wf),
+                        _mm256_cmp_ps::<_CMP_LT_OQ>(v, hf),
+                    ),
+                );
+                let ok = _mm256_and_si256(_mm256_castps_si256(ok), in_ext);
+                if _mm256_testz_si256(ok, ok) != 0 {
+                    continue; // no voxel of the row projects into the image
+                }
+                // Pixel index, 0 in the lanes that do not project.
+                let pix = _mm256_add_epi32(
+                    _mm256_mullo_epi32(_mm256_cvttps_epi32(v), width),
+                    _mm256_cvttps_epi32(u),
+                );
+                let pix = _mm256_and_si256(pix, ok);
+                // SAFETY: every lane's index is a pixel of the image (0
+                // in the masked lanes), and the edge image has `EDGE_PAD`
+                // bytes after its last pixel for the 4-byte reads.
+                let (d, e) = unsafe {
+                    (
+                        _mm256_i32gather_ps::<4>(depth, pix),
+                        _mm256_and_si256(_mm256_i32gather_epi32::<1>(edge, pix), byte),
+                    )
+                };
+                let sdf = _mm256_sub_ps(d, pz);
+                let pos = _mm256_cmp_ps::<_CMP_GT_OQ>(d, zero);
+                let behind = _mm256_cmp_ps::<_CMP_LT_OQ>(sdf, neg_trunc);
+                let edge_neg = _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(sdf, zero),
+                    _mm256_castsi256_ps(_mm256_xor_si256(
+                        _mm256_cmpeq_epi32(e, _mm256_setzero_si256()),
+                        _mm256_set1_epi32(-1),
+                    )),
+                );
+                let surf = _mm256_andnot_ps(_mm256_or_ps(behind, edge_neg), pos);
+                let carve = _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(d, zero),
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(pz, _mm256_xor_ps(d, sign)),
+                );
+                let valid = _mm256_and_si256(ok, _mm256_castps_si256(_mm256_or_ps(surf, carve)));
+                if _mm256_testz_si256(valid, valid) != 0 {
+                    continue;
+                }
+                let obs =
+                    _mm256_blendv_ps(one, _mm256_min_ps(_mm256_mul_ps(sdf, inv_trunc), one), pos);
+                // The running average (`fused`).
+                let start = voxel_linear(0, y, z);
+                // The row's eight voxels: 16 bytes of TSDF values and
+                // 8 bytes of weights, widened to i32 lanes.
+                let tsdf = &mut block.tsdf[start..start + 8];
+                let weight = &mut block.weight[start..start + 8];
+                let tptr = tsdf.as_mut_ptr() as *mut __m128i;
+                let wptr = weight.as_mut_ptr() as *mut __m128i;
+                // SAFETY: `tptr` points to 8 i16 (16 bytes) and `wptr` to
+                // 8 u8 (8 bytes, read and written as the low half of a
+                // 128-bit lane) of the block.
+                let (old_t, old_w) = unsafe { (_mm_loadu_si128(tptr), _mm_loadl_epi64(wptr)) };
+                let t = _mm256_cvtepi16_epi32(old_t);
+                let w = _mm256_cvtepu8_epi32(old_w);
+                let w0 = _mm256_cvtepi32_ps(w);
+                let f = _mm256_div_ps(
+                    _mm256_add_ps(
+                        _mm256_mul_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(t), unit), w0),
+                        obs,
+                    ),
+                    _mm256_add_ps(w0, one),
+                );
+                // round_to_i16: truncate, then step away from zero on a
+                // remainder of at least a half.
+                let x = _mm256_mul_ps(f, scale);
+                let ti = _mm256_cvttps_epi32(x);
+                let r = _mm256_sub_ps(x, _mm256_cvtepi32_ps(ti));
+                let up = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GE_OQ>(r, half));
+                let down =
+                    _mm256_castps_si256(_mm256_cmp_ps::<_CMP_LE_OQ>(r, _mm256_xor_ps(half, sign)));
+                // A true mask is -1: subtracting it adds one.
+                let q = _mm256_add_epi32(_mm256_sub_epi32(ti, up), down);
+                let q = _mm256_max_epi32(_mm256_min_epi32(q, qmax), qmin);
+                let nw = _mm256_min_epi32(_mm256_add_epi32(w, ione), wmax);
+                let same = _mm256_and_si256(_mm256_cmpeq_epi32(q, t), _mm256_cmpeq_epi32(nw, w));
+                let moved = _mm256_andnot_si256(same, valid);
+                changed += (_mm256_movemask_ps(_mm256_castsi256_ps(moved)) as u32).count_ones();
+                // Narrow back (the values fit: |q| <= 32767, nw <= 255)
+                // and blend the voxels that took an observation.
+                let pack16 = |v: __m256i| {
+                    _mm_packs_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256::<1>(v))
+                };
+                let m16 = pack16(valid);
+                let new_t = _mm_blendv_epi8(old_t, pack16(q), m16);
+                let new_w = _mm_blendv_epi8(
+                    old_w,
+                    _mm_packus_epi16(pack16(nw), _mm_setzero_si128()),
+                    _mm_packs_epi16(m16, _mm_setzero_si128()),
+                );
+                // SAFETY: as for the loads.
+                unsafe {
+                    _mm_storeu_si128(tptr, new_t);
+                    _mm_storel_epi64(wptr, new_w);
+                }
+            }
+        }
+        changed
+    }
+}
+
+/// The kernel of [`update_block`], written lane-wise over the eight voxels
+/// of a block row (every step a loop over the lanes without branches, so
+/// that the compiler vectorises it) with the per-voxel arithmetic of
+/// `update_voxel_reference`.
+#[inline(always)]
+fn update_block_rows(
+    block: &mut Block,
+    k: &Kernel<'_>,
+    base: Vector3<f32>,
+    ext: [usize; 3],
+) -> u32 {
+    const L: usize = BLOCK_SIDE;
+    let mut changed = 0u32;
+    let inv_trunc = 1.0 / k.trunc;
+    let (wf, hf) = (k.width as f32, k.height as f32);
+    let (sx, sy, sz) = (k.step[0].x, k.step[0].y, k.step[0].z);
+    let mut xs = [0f32; L];
+    for (x, v) in xs.iter_mut().enumerate() {
+        *v = x as f32;
+    }
+    for z in 0..ext[2] {
+        for y in 0..ext[1] {
+            let row = base + k.step[1] * y as f32 + k.step[2] * z as f32;
+            let start = voxel_linear(0, y, z);
+            let mut pix = [0u32; L];
+            let mut inb = [false; L];
+            let mut pz = [0f32; L];
+            for x in 0..L {
+                let (px, py, zz) = (row.x + sx * xs[x], row.y + sy * xs[x], row.z + sz * xs[x]);
+                let inv = 1.0 / zz;
+                // Pixel (u, v) = floor(projection + 0.5); for values >= 0
+                // the truncating cast is that floor, without a libm call.
+                let u = k.fx * px * inv + k.cx + 0.5;
+                let v = k.fy * py * inv + k.cy + 0.5;
+                let ok = zz > 1e-4 && u >= 0.0 && v >= 0.0 && u < wf && v < hf && x < ext[0];
+                // In 32 bits (the caller checked that the image fits).
+                let p = (v as i32 as u32) * (k.width as u32) + u as i32 as u32;
+                pix[x] = if ok { p } else { 0 };
+                inb[x] = ok;
+                pz[x] = zz;
+            }
+            let mut d = [0f32; L];
+            let mut e = [0u8; L];
+            for x in 0..L {
+                d[x] = k.depth[pix[x] as usize];
+                e[x] = k.edge[pix[x] as usize];
+            }
+            let mut obs = [0f32; L];
+            let mut valid = [false; L];
+            for x in 0..L {
+                let sdf = d[x] - pz[x];
+                let surf = d[x] > 0.0 && !(sdf < -k.trunc || (sdf < 0.0 && e[x] != 0));
+                let carve = d[x] < 0.0 && pz[x] < -d[x];
+                valid[x] = inb[x] && (surf || carve);
+                obs[x] = if d[x] > 0.0 {
+                    (sdf * inv_trunc).min(1.0)
+                } else {
+                    1.0
+                };
+            }
+            let tsdf = &mut block.tsdf[start..start + L];
+            let weight = &mut block.weight[start..start + L];
+            for x in 0..L {
+                let old = (tsdf[x], weight[x]);
+                let new = fused(old.0, old.1, obs[x], k.max_weight);
+                let take = valid[x];
+                changed += (take && new != old) as u32;
+                (tsdf[x], weight[x]) = if take { new } else { old };
+            }
+        }
+    }
+    changed
+}
+
+/// Per-voxel reference of [`update_block_rows`] (the kernel before it was
+/// written lane-wise): used for images of more than 2^32 pixels, and by
+/// the tests.
+fn update_block_reference(
+    block: &mut Block,
+    k: &Kernel<'_>,
+    base: Vector3<f32>,
+    ext: [usize; 3],
+) -> u32 {
     let mut changed = 0u32;
     let inv_trunc = 1.0 / k.trunc;
     let (wf, hf) = (k.width as f32, k.height as f32);
@@ -528,8 +892,6 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
                     continue;
                 }
                 let inv = 1.0 / p.z;
-                // Pixel (u, v) = floor(projection + 0.5); for values >= 0
-                // the truncating cast is that floor, without a libm call.
                 let u = k.fx * p.x * inv + k.cx + 0.5;
                 let v = k.fy * p.y * inv + k.cy + 0.5;
                 if !(u >= 0.0 && v >= 0.0 && u < wf && v < hf) {
@@ -556,6 +918,19 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
         }
     }
     changed
+}
+
+/// The voxel (quantised TSDF value, weight) after the running average
+/// with an observation `obs` (fraction of the truncation, `[-1, 1]`),
+/// without branches: the arithmetic of [`fuse_voxel`].
+#[inline(always)]
+fn fused(tsdf: i16, weight: u8, obs: f32, max_weight: u8) -> (i16, u8) {
+    let w0 = weight as f32;
+    let f = (tsdf as f32 * (1.0 / TSDF_SCALE) * w0 + obs) / (w0 + 1.0);
+    (
+        round_to_i16(f * TSDF_SCALE),
+        weight.saturating_add(1).min(max_weight),
+    )
 }
 
 /// The running average of one voxel (quantised TSDF value `tsdf`, weight
@@ -712,6 +1087,109 @@ mod tests {
                     assert_eq!(changed, (tsdf, weight) != (tsdf0, w));
                 }
             }
+        }
+    }
+
+    /// The lane-wise kernel, in the build's baseline code and compiled for
+    /// AVX2 (where the CPU has it), gives bit for bit the voxels and the
+    /// change count of the per-voxel reference, for blocks cut by the
+    /// image border, the camera plane, surfaces, edges, no-return carving,
+    /// saturated weights and the grid's edge.
+    #[test]
+    fn lane_kernel_equals_the_per_voxel_reference() {
+        use super::{Block, Kernel};
+        use crate::volume::Voxel;
+        use nbv_core::nalgebra::Vector3;
+        let (w, h) = (64usize, 48usize);
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut depth = vec![0f32; w * h];
+        let mut edge = vec![0u8; w * h + super::EDGE_PAD];
+        for (d, e) in depth.iter_mut().zip(edge.iter_mut()) {
+            let r = rnd();
+            *d = if r < 0.1 {
+                0.0
+            } else if r < 0.2 {
+                -(0.5 + rnd() as f32)
+            } else {
+                0.3 + rnd() as f32
+            };
+            *e = (rnd() < 0.2) as u8;
+        }
+        let mut changed = 0;
+        let mut vectored = 0;
+        for case in 0..400 {
+            let a = rnd() * std::f64::consts::TAU;
+            let (c, s) = (a.cos() as f32, a.sin() as f32);
+            let vs = 0.01 + 0.03 * rnd() as f32;
+            let k = Kernel {
+                depth: &depth,
+                edge: &edge,
+                width: w,
+                height: h,
+                fx: 50.0,
+                fy: 50.0,
+                cx: 31.5,
+                cy: 23.5,
+                trunc: 0.03,
+                max_weight: 1 + (case % 5) as u8,
+                step: [
+                    Vector3::new(c, 0.0, s) * vs,
+                    Vector3::new(0.0, 1.0, 0.0) * vs,
+                    Vector3::new(-s, 0.0, c) * vs,
+                ],
+            };
+            let base = Vector3::new(
+                (rnd() - 0.5) as f32 * 0.8,
+                (rnd() - 0.5) as f32 * 0.6,
+                (rnd() * 1.2 - 0.1) as f32,
+            );
+            let ext = if case % 7 == 0 {
+                [1 + case % 8, 8, 1 + (case / 8) % 8]
+            } else {
+                [8, 8, 8]
+            };
+            let mut block = Block::EMPTY;
+            for i in 0..crate::volume::BLOCK_VOXELS {
+                if rnd() < 0.7 {
+                    block.set(
+                        i,
+                        Voxel {
+                            tsdf: ((rnd() * 2.0 - 1.0) * 32767.0) as i16,
+                            weight: (rnd() * 6.0) as u8,
+                        },
+                    );
+                }
+            }
+            let mut fast = block.clone();
+            let mut generic = block.clone();
+            #[cfg(target_arch = "x86_64")]
+            let mut vector = block.clone();
+            let n_ref = super::update_block_reference(&mut block, &k, base, ext);
+            let n_fast = super::update_block(&mut fast, &k, base, ext);
+            let n_generic = super::update_block_rows(&mut generic, &k, base, ext);
+            assert_eq!(n_fast, n_ref, "case {case}");
+            assert_eq!(n_generic, n_ref, "case {case}");
+            assert!(fast == block && generic == block, "case {case}");
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 is present; the images have the kernel's sizes.
+                let n = unsafe { super::avx2::update_block(&mut vector, &k, base, ext) };
+                assert_eq!(n, n_ref, "case {case}");
+                assert!(vector == block, "case {case}");
+                vectored += 1;
+            }
+            changed += n_ref;
+        }
+        assert!(changed > 10_000, "only {changed} voxels changed");
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            assert_eq!(vectored, 400);
         }
     }
 
