@@ -376,8 +376,17 @@ impl TsdfVolume {
                     if k >= 2 {
                         let r = k as i32 - 1;
                         let side = BLOCK_SIDE as i32;
-                        let lo = [0, 1, 2].map(|a| ((b[a] - r) * side).max(0));
-                        let hi = [0, 1, 2].map(|a| ((b[a] + r + 1) * side).min(dims[a]));
+                        // (Written out: `[0, 1, 2].map` is not inlined.)
+                        let lo = [
+                            ((b[0] - r) * side).max(0),
+                            ((b[1] - r) * side).max(0),
+                            ((b[2] - r) * side).max(0),
+                        ];
+                        let hi = [
+                            ((b[0] + r + 1) * side).min(dims[0]),
+                            ((b[1] + r + 1) * side).min(dims[1]),
+                            ((b[2] + r + 1) * side).min(dims[2]),
+                        ];
                         let (texit, ax) = box_exit(lo, hi);
                         let until = skip_to(HAS_UNKNOWN, t, texit);
                         if until > t {
