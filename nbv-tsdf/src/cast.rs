@@ -82,6 +82,8 @@ fn floor_clamp(x: f32, lo: i32, hi: i32) -> i32 {
 }
 
 /// The axis whose boundary the ray crosses next (ties: x before y before z).
+/// (The same as selects, "a strictly smaller time wins", measured 8 %
+/// slower in the TARGET gain: the branches predict well here.)
 #[inline(always)]
 fn argmin3(t: &[f32; 3]) -> usize {
     if t[0] <= t[1] && t[0] <= t[2] {
@@ -94,7 +96,10 @@ fn argmin3(t: &[f32; 3]) -> usize {
 }
 
 /// Where the ray `o + t d` (`inv` = 1 / d, `step` its signs) leaves the
-/// box of voxels `lo..hi` (exclusive), and across which axis.
+/// box of voxels `lo..hi` (exclusive), and across which axis (the first of
+/// the axes with the smallest exit; infinity and axis 0 when the ray is
+/// parallel to every axis). Written with selects: the three exits are
+/// computed, then compared, without a data-dependent branch.
 #[inline(always)]
 fn box_exit(
     o: &[f32; 3],
@@ -103,18 +108,25 @@ fn box_exit(
     lo: [i32; 3],
     hi: [i32; 3],
 ) -> (f32, usize) {
-    let mut texit = f32::INFINITY;
-    let mut ax = 0usize;
-    for a in 0..3 {
-        if step[a] == 0 {
-            continue;
-        }
+    let exit = |a: usize| {
         let face = if step[a] > 0 { hi[a] } else { lo[a] };
         let tt = (face as f32 - o[a]) * inv[a];
-        if tt < texit {
-            texit = tt;
-            ax = a;
+        if step[a] == 0 {
+            f32::INFINITY
+        } else {
+            tt
         }
+    };
+    let (t0, t1, t2) = (exit(0), exit(1), exit(2));
+    // Sequentially "a smaller exit wins", as a loop over the axes would.
+    let (mut texit, mut ax) = (t0, 0usize);
+    if t1 < texit {
+        texit = t1;
+        ax = 1;
+    }
+    if t2 < texit {
+        texit = t2;
+        ax = 2;
     }
     (texit, ax)
 }
