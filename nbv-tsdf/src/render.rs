@@ -1,17 +1,151 @@
-//! Depth rendering of the fused surface (KinFu's ray caster): each pixel's
-//! ray is cast with [`StopRule::Occupied`] (skipping blocks without occupied
-//! voxels), then the zero crossing of the trilinearly interpolated TSDF just
-//! before the first occupied voxel gives the surface's depth.
+//! Depth rendering of the fused surface (KinFu's ray caster).
+//!
+//! [`TsdfVolume::render_depth`] first projects the 4^3-voxel sub-blocks
+//! that hold occupied voxels onto 8 x 8 pixel tiles (a range map, as in
+//! Open3D): each tile keeps the nearest camera z-depth of the boxes of the
+//! sub-blocks whose bounding spheres may cover it. No occupied voxel that a
+//! ray of the tile meets lies before that depth, so each ray starts there.
+//!
+//! The ray is then marched with a traversal of its own (the Amanatides-Woo
+//! order of `cast`, in grid units, `f32`) that stops at the first occupied
+//! voxel only: it skips the cube of blocks without occupied voxels that
+//! the block distance field gives, blocks and 4^3 sub-blocks without
+//! occupied voxels, and steps voxel by voxel inside the others. Every
+//! state of the march is a function of the ray parameter alone (the voxel
+//! whose entry and exit planes bracket it, from the same plane formula
+//! that the voxel steps use), so a ray started anywhere before its first
+//! occupied voxel meets the same voxels as one started at the camera:
+//! [`TsdfVolume::surface_along`] is that march from the camera, and the
+//! image equals it (tested).
+//!
+//! The zero crossing of the trilinearly interpolated TSDF is bracketed just
+//! before the entry into the first occupied voxel, by samples half a voxel
+//! apart (usually two), and found by linear interpolation between them.
+//! The samples are taken in grid units without `floor` (coordinates are
+//! checked to be `>= 0` first, so truncation is the floor) and read the
+//! eight voxels from one block when they share it.
 
 use crate::volume::{
     voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, HAS_OCCUPIED, NO_BLOCK,
 };
+use nbv_core::nalgebra::{Isometry3, Point3, Vector3};
+use nbv_core::{CameraIntrinsics, DepthImage, Ray};
+use rayon::prelude::*;
 
 /// Side of the range map's pixel tiles.
 const RANGE_TILE: usize = 8;
-use nbv_core::nalgebra::{Isometry3, Point3};
-use nbv_core::{CameraIntrinsics, DepthImage, Ray, RayStop, StopRule};
-use rayon::prelude::*;
+
+/// Voxels along a sub-block's edge, and its log2.
+const SUB_SIDE: i32 = 4;
+const SUB_SHIFT: i32 = 2;
+
+/// How far before its tile's range-map depth a ray starts, voxels: covers
+/// the rounding of the depth and of the grid-unit ray parameter.
+const START_MARGIN: f32 = 0.25;
+
+/// A ray `o + t d` in grid units (voxels, grid corner at 0), `d` of unit
+/// length; `t` is the ray parameter in voxels.
+#[derive(Debug, Clone, Copy)]
+struct GridRay {
+    o: [f32; 3],
+    d: [f32; 3],
+    /// `1 / d`, 0 along axes the ray does not move along.
+    inv: [f32; 3],
+    /// Added to plane times: 0, or infinity along axes with `d = 0`.
+    bias: [f32; 3],
+    step: [i32; 3],
+}
+
+impl GridRay {
+    fn new(o: [f32; 3], d: [f32; 3]) -> Self {
+        let mut r = GridRay {
+            o,
+            d,
+            inv: [0.0; 3],
+            bias: [f32::INFINITY; 3],
+            step: [0; 3],
+        };
+        for a in 0..3 {
+            if d[a] != 0.0 {
+                r.inv[a] = 1.0 / d[a];
+                r.bias[a] = 0.0;
+                r.step[a] = if d[a] > 0.0 { 1 } else { -1 };
+            }
+        }
+        r
+    }
+
+    /// When the ray crosses the plane `x_a = plane` (infinity when it does
+    /// not move along `a`).
+    #[inline(always)]
+    fn plane_time(&self, a: usize, plane: i32) -> f32 {
+        (plane as f32 - self.o[a]) * self.inv[a] + self.bias[a]
+    }
+
+    /// When the ray leaves voxel `i` along axis `a`.
+    #[inline(always)]
+    fn exit_time(&self, a: usize, i: i32) -> f32 {
+        self.plane_time(a, i + (self.step[a] > 0) as i32)
+    }
+
+    /// When the ray enters voxel `i` along axis `a`.
+    #[inline(always)]
+    fn entry_time(&self, a: usize, i: i32) -> f32 {
+        self.plane_time(a, i + (self.step[a] < 0) as i32)
+    }
+
+    /// When the ray leaves the box of voxels `lo..hi`.
+    #[inline(always)]
+    fn box_exit(&self, lo: [i32; 3], hi: [i32; 3]) -> f32 {
+        let face = |a: usize| if self.step[a] > 0 { hi[a] } else { lo[a] };
+        self.plane_time(0, face(0))
+            .min(self.plane_time(1, face(1)))
+            .min(self.plane_time(2, face(2)))
+    }
+}
+
+/// The axis whose voxel boundary the ray crosses next (ties: x before y
+/// before z).
+#[inline(always)]
+fn argmin3(t: &[f32; 3]) -> usize {
+    if t[0] <= t[1] && t[0] <= t[2] {
+        0
+    } else if t[1] <= t[2] {
+        1
+    } else {
+        2
+    }
+}
+
+/// A footprint for a sphere (centre `c`, camera frame) that reaches the
+/// camera's plane, for which [`crate::footprint::sphere_footprint`] gives
+/// the whole image (`fp`): along each image axis on which the sphere lies
+/// wholly on one side of the optical axis, the points in front of the
+/// camera project beyond the bound that the sphere's extreme coordinate at
+/// its largest depth gives (`x / z >= (c.x - r) / zmax` when `c.x - r > 0`,
+/// and so on); the other side is unbounded.
+fn near_footprint(
+    mut fp: crate::footprint::Footprint,
+    c: &Vector3<f64>,
+    radius: f64,
+    k: &CameraIntrinsics,
+) -> crate::footprint::Footprint {
+    if !(k.fx > 0.0 && k.fy > 0.0 && fp.zmax > 0.0) {
+        return fp;
+    }
+    let bounds = |x: f64, f: f64, cc: f64| {
+        if x - radius > 0.0 {
+            (f * (x - radius) / fp.zmax + cc, f64::INFINITY)
+        } else if x + radius < 0.0 {
+            (f64::NEG_INFINITY, f * (x + radius) / fp.zmax + cc)
+        } else {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        }
+    };
+    (fp.u0, fp.u1) = bounds(c.x, k.fx, k.cx);
+    (fp.v0, fp.v1) = bounds(c.y, k.fy, k.cy);
+    fp
+}
 
 impl TsdfVolume {
     /// Trilinearly interpolated TSDF value (fraction of the truncation, in
@@ -85,10 +219,11 @@ impl TsdfVolume {
     /// seen from camera pose `pose` (`W_T_C`, optical frame) with intrinsics
     /// `intr`, up to `intr.max_range`. Parallel over rows; thread-safe.
     ///
-    /// Like Open3D's range map, the blocks holding occupied voxels are first
-    /// projected onto 8 x 8 pixel tiles; each ray starts at the nearest
-    /// z-depth of its tile's blocks, less a voxel, since no occupied voxel
-    /// lies before it. The image is the one a march from the camera gives
+    /// Like Open3D's range map, the sub-blocks holding occupied voxels are
+    /// first projected onto 8 x 8 pixel tiles; each ray starts at the
+    /// nearest z-depth of its tile's sub-blocks, since no occupied voxel
+    /// lies before it, and marches to its first occupied voxel (see the
+    /// module docs). The image is the one a march from the camera gives
     /// (tested against [`TsdfVolume::surface_along`]).
     pub fn render_depth(&self, pose: &Isometry3<f64>, intr: &CameraIntrinsics) -> DepthImage {
         let (w, h) = (intr.width, intr.height);
@@ -102,21 +237,21 @@ impl TsdfVolume {
         }
         let near = self.range_map(pose, intr);
         let tw = w.div_ceil(RANGE_TILE);
-        let origin = Point3::from(pose.translation.vector);
-        let vs = self.cfg.voxel_size;
+        let origin = self.grid_point(&Point3::from(pose.translation.vector));
+        let inv_vs = 1.0 / self.cfg.voxel_size;
         img.data.par_chunks_mut(w).enumerate().for_each(|(v, row)| {
+            let tiles = &near[(v / RANGE_TILE) * tw..(v / RANGE_TILE + 1) * tw];
             for (u, out) in row.iter_mut().enumerate() {
-                let z0 = near[(v / RANGE_TILE) * tw + u / RANGE_TILE];
+                let z0 = tiles[u / RANGE_TILE];
                 if z0 == f32::INFINITY || z0 as f64 > intr.max_range {
-                    continue; // no occupied block projects here
+                    continue; // no occupied sub-block projects here
                 }
                 let dc = intr.pixel_ray(u, v);
                 let norm = dc.norm();
                 let dir = pose.rotation * (dc / norm);
-                let ray = Ray { origin, dir };
-                let max = intr.max_range * norm;
-                let begin = (z0 as f64 * norm - vs).max(0.0);
-                if let Some(t) = self.surface_from(&ray, begin, max) {
+                let ray = GridRay::new(origin, [dir.x as f32, dir.y as f32, dir.z as f32]);
+                let t0 = ((z0 as f64 * norm * inv_vs) as f32 - START_MARGIN).max(0.0);
+                if let Some(t) = self.surface_grid(&ray, t0, intr.max_range * norm) {
                     *out = (t / norm) as f32;
                 }
             }
@@ -125,42 +260,69 @@ impl TsdfVolume {
     }
 
     /// Per 8 x 8 pixel tile, the nearest camera z-depth (metres) of the
-    /// bounding spheres of the blocks that hold occupied voxels and project
-    /// onto it; 0 where such a block reaches behind the camera's plane,
-    /// infinity where none projects.
+    /// boxes of the 4^3 sub-blocks that hold occupied voxels and whose
+    /// bounding spheres project onto it (0 where such a box reaches behind
+    /// the camera's plane), infinity where none projects.
     fn range_map(&self, pose: &Isometry3<f64>, intr: &CameraIntrinsics) -> Vec<f32> {
         let (w, h) = (intr.width, intr.height);
         let (tw, th) = (w.div_ceil(RANGE_TILE), h.div_ceil(RANGE_TILE));
         let mut near = vec![f32::INFINITY; tw * th];
         let cam = pose.inverse();
-        let bsize = self.cfg.voxel_size * BLOCK_SIDE as f64;
-        let radius = 3f64.sqrt() * 0.5 * bsize;
+        let rot = cam.rotation.to_rotation_matrix();
+        let m = rot.matrix();
+        let vs = self.cfg.voxel_size;
+        let bsize = vs * BLOCK_SIDE as f64;
+        let ssize = vs * SUB_SIDE as f64;
+        let radius = 3f64.sqrt() * 0.5 * ssize;
+        // Half the z-extent of a sub-block's box in the camera frame.
+        let half_z = 0.5 * ssize * (m[(2, 0)].abs() + m[(2, 1)].abs() + m[(2, 2)].abs());
+        // Camera-frame offsets of the eight sub-block centres from their
+        // block's lower corner.
+        let offsets: [Vector3<f64>; 8] = std::array::from_fn(|bit| {
+            let s = |k: usize| (((bit >> k) & 1) as f64 + 0.5) * ssize;
+            rot * Vector3::new(s(0), s(1), s(2))
+        });
         for &b in &self.block_coord {
             let b = b as usize;
             if self.summary[b] & HAS_OCCUPIED == 0 {
                 continue;
             }
+            let occ = self.sub_summary[b] >> 8;
             let bc = self.block_coords(b);
-            let cw = Point3::from(
+            let corner = Point3::from(
                 self.origin
-                    + nbv_core::nalgebra::Vector3::new(
-                        (bc[0] as f64 + 0.5) * bsize,
-                        (bc[1] as f64 + 0.5) * bsize,
-                        (bc[2] as f64 + 0.5) * bsize,
+                    + Vector3::new(
+                        bc[0] as f64 * bsize,
+                        bc[1] as f64 * bsize,
+                        bc[2] as f64 * bsize,
                     ),
             );
-            let Some(fp) = crate::footprint::sphere_footprint(&(cam * cw).coords, radius, intr)
-            else {
-                continue;
-            };
-            let z = if fp.near { 0.0 } else { fp.zmin as f32 };
-            // One pixel of margin.
-            let Some([ui0, ui1, vi0, vi1]) = fp.pixels(w, h, 1.0) else {
-                continue;
-            };
-            for ty in vi0 / RANGE_TILE..=vi1 / RANGE_TILE {
-                for t in &mut near[ty * tw + ui0 / RANGE_TILE..=ty * tw + ui1 / RANGE_TILE] {
-                    *t = t.min(z);
+            let corner = (cam * corner).coords;
+            for (bit, off) in offsets.iter().enumerate() {
+                if occ & (1 << bit) == 0 {
+                    continue;
+                }
+                let c = corner + off;
+                let Some(fp) = crate::footprint::sphere_footprint(&c, radius, intr) else {
+                    continue;
+                };
+                let fp = if fp.near {
+                    near_footprint(fp, &c, radius, intr)
+                } else {
+                    fp
+                };
+                // The box's nearest depth (positive unless the sphere
+                // reaches the camera's plane).
+                let zmin = c.z - half_z;
+                let z = if fp.near { zmin.max(0.0) } else { zmin } as f32;
+                // One pixel of margin.
+                let Some([ui0, ui1, vi0, vi1]) = fp.pixels(w, h, 1.0) else {
+                    continue;
+                };
+                for ty in vi0 / RANGE_TILE..=vi1 / RANGE_TILE {
+                    for t in &mut near[ty * tw + ui0 / RANGE_TILE..=ty * tw + ui1 / RANGE_TILE] {
+                        *t = t.min(z);
+                    }
                 }
             }
         }
@@ -169,52 +331,241 @@ impl TsdfVolume {
 
     /// Distance along a unit ray to the first zero crossing of the fused
     /// surface, metres; `None` when it hits nothing within `max_range`.
+    /// Marches from the ray's origin (see the module docs).
     pub fn surface_along(&self, ray: &Ray, max_range: f64) -> Option<f64> {
-        self.surface_from(ray, 0.0, max_range)
-    }
-
-    /// [`TsdfVolume::surface_along`] for a ray known to meet no occupied
-    /// voxel before `begin` (metres along it).
-    fn surface_from(&self, ray: &Ray, begin: f64, max_range: f64) -> Option<f64> {
-        let start = Ray {
-            origin: ray.at(begin),
-            dir: ray.dir,
-        };
-        let mut hit = self.cast_ray(&start, max_range - begin, &StopRule::Occupied);
-        if hit.stop != RayStop::Occupied {
+        let d = [ray.dir.x as f32, ray.dir.y as f32, ray.dir.z as f32];
+        if !(d.iter().all(|v| v.is_finite()) && ray.origin.iter().all(|v| v.is_finite())) {
             return None;
         }
-        hit.distance += begin;
-        let vs = self.cfg.voxel_size;
-        // The crossing lies within about a voxel of the entry into the first
-        // occupied voxel: bracket it with samples half a voxel apart,
-        // starting just before the entry and walking back while positive
-        // samples are missing.
-        let mut t_neg = hit.distance + 0.5 * vs;
-        let mut f_neg = self.interpolate(&ray.at(t_neg));
-        if f_neg.is_some_and(|f| f >= 0.0) {
-            // Interpolated value still positive at the voxel's middle: go deeper.
-            let t2 = hit.distance + vs;
-            match self.interpolate(&ray.at(t2)) {
-                Some(f) if f < 0.0 => {
-                    t_neg = t2;
-                    f_neg = Some(f);
+        self.surface_grid(
+            &GridRay::new(self.grid_point(&ray.origin), d),
+            0.0,
+            max_range,
+        )
+    }
+
+    /// Grid units (voxels from the grid's corner) of a world point, `f32`.
+    #[inline]
+    fn grid_point(&self, p: &Point3<f64>) -> [f32; 3] {
+        let g = (p.coords - self.origin) * (1.0 / self.cfg.voxel_size);
+        [g.x as f32, g.y as f32, g.z as f32]
+    }
+
+    /// The zero crossing along `ray` (metres from its origin) at or after
+    /// the first occupied voxel met from `t0` (voxels; no occupied voxel
+    /// lies before it), within `max_range` metres.
+    #[inline]
+    fn surface_grid(&self, ray: &GridRay, t0: f32, max_range: f64) -> Option<f64> {
+        if max_range.is_nan() || max_range <= 0.0 {
+            return None;
+        }
+        let tmax = (max_range / self.cfg.voxel_size) as f32;
+        let hit = self.first_occupied(ray, t0, tmax)?;
+        Some(self.crossing(ray, hit) as f64 * self.cfg.voxel_size)
+    }
+
+    /// The voxel holding the ray at parameter `t` (the one whose entry and
+    /// exit planes bracket it: a function of `t` alone), `None` outside the
+    /// grid. `t` must not be before the ray's entry into the grid.
+    #[inline(always)]
+    fn seek(&self, ray: &GridRay, t: f32) -> Option<[i32; 3]> {
+        let mut idx = [0i32; 3];
+        for (a, i) in idx.iter_mut().enumerate() {
+            let n = self.dims[a] as i32;
+            // Truncation is the floor after the clamp to >= 0 (and `as`
+            // saturates).
+            let mut k = ((ray.o[a] + ray.d[a] * t) as i32).clamp(0, n - 1);
+            if ray.step[a] != 0 {
+                if ray.exit_time(a, k) <= t {
+                    k += ray.step[a];
+                } else if ray.entry_time(a, k) > t {
+                    k -= ray.step[a];
                 }
-                _ => return Some(hit.distance),
+                if k < 0 || k >= n {
+                    return None;
+                }
+            }
+            *i = k;
+        }
+        Some(idx)
+    }
+
+    /// The ray parameter (voxels) where the ray enters its first occupied
+    /// voxel at or after `t0` (the parameter itself when that voxel holds
+    /// it), `None` when it leaves the grid or passes `tmax` first.
+    #[inline]
+    fn first_occupied(&self, ray: &GridRay, t0: f32, tmax: f32) -> Option<f32> {
+        let dims = [
+            self.dims[0] as i32,
+            self.dims[1] as i32,
+            self.dims[2] as i32,
+        ];
+        // The slab test against the grid's box [0, dims].
+        let mut t_in = t0.max(0.0);
+        let mut t_out = tmax;
+        for a in 0..3 {
+            if ray.step[a] == 0 {
+                if !(ray.o[a] >= 0.0 && ray.o[a] < dims[a] as f32) {
+                    return None;
+                }
+            } else {
+                let (p, q) = (ray.plane_time(a, 0), ray.plane_time(a, dims[a]));
+                t_in = t_in.max(p.min(q));
+                t_out = t_out.min(p.max(q));
             }
         }
-        let Some(mut fb) = f_neg else {
-            return Some(hit.distance);
+        if !(t_in < t_out) {
+            return None;
+        }
+        let mut t = t_in;
+        let mut idx = self.seek(ray, t)?;
+        let mut tnext = [0, 1, 2].map(|a| ray.exit_time(a, idx[a]));
+        let field = self.occupied_distance();
+        let side = BLOCK_SIDE as i32;
+        loop {
+            let b = idx.map(|i| i >> BLOCK_SHIFT);
+            let bl = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
+            // The cube of blocks around this one without occupied voxels,
+            // the block, or the sub-block, when it holds none: to its exit.
+            let k = field.get(bl).copied().unwrap_or(0);
+            let occ = self.sub_summary[bl] >> 8;
+            let sc = idx.map(|i| i >> SUB_SHIFT);
+            let bit = (sc[2] & 1) << 2 | (sc[1] & 1) << 1 | (sc[0] & 1);
+            let skip = if k >= 2 {
+                let r = k as i32 - 1;
+                let lo = [0, 1, 2].map(|a| ((b[a] - r) * side).max(0));
+                let hi = [0, 1, 2].map(|a| ((b[a] + r + 1) * side).min(dims[a]));
+                Some((lo, hi))
+            } else if occ == 0 {
+                Some((b.map(|c| c * side), b.map(|c| (c + 1) * side)))
+            } else if occ & (1 << bit) == 0 {
+                Some((sc.map(|c| c * SUB_SIDE), sc.map(|c| (c + 1) * SUB_SIDE)))
+            } else {
+                None
+            };
+            if let Some((lo, hi)) = skip {
+                let texit = ray.box_exit(lo, hi);
+                if !(texit <= tmax && texit < t_out) {
+                    return None;
+                }
+                t = texit;
+                idx = self.seek(ray, t)?;
+                tnext = [0, 1, 2].map(|a| ray.exit_time(a, idx[a]));
+                continue;
+            }
+            // Voxel by voxel through this sub-block.
+            let slot = self.index[bl];
+            debug_assert!(
+                slot != NO_BLOCK,
+                "a block with occupied voxels is allocated"
+            );
+            let block = &self.blocks[slot as usize];
+            loop {
+                let l = voxel_linear(
+                    idx[0] as usize & BLOCK_MASK,
+                    idx[1] as usize & BLOCK_MASK,
+                    idx[2] as usize & BLOCK_MASK,
+                );
+                if block.weight[l] != 0 && block.tsdf[l] < 0 {
+                    return Some(t);
+                }
+                let a = argmin3(&tnext);
+                t = tnext[a];
+                if t > tmax {
+                    return None;
+                }
+                idx[a] += ray.step[a];
+                if idx[a] < 0 || idx[a] >= dims[a] {
+                    return None;
+                }
+                tnext[a] = ray.exit_time(a, idx[a]);
+                if idx[a] >> SUB_SHIFT != sc[a] {
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Trilinear interpolation of the quantised TSDF values (`i16` units)
+    /// at ray parameter `t`; `None` when a corner voxel is unknown or
+    /// outside the grid.
+    #[inline(always)]
+    fn sample(&self, ray: &GridRay, t: f32) -> Option<f32> {
+        let g = [0, 1, 2].map(|a| ray.o[a] + ray.d[a] * t - 0.5);
+        if !(g[0] >= 0.0 && g[1] >= 0.0 && g[2] >= 0.0) {
+            return None;
+        }
+        // Truncation is the floor for these values (`as` saturates).
+        let (i, j, k) = (g[0] as usize, g[1] as usize, g[2] as usize);
+        if i + 1 >= self.dims[0] || j + 1 >= self.dims[1] || k + 1 >= self.dims[2] {
+            return None;
+        }
+        let fr = [g[0] - i as f32, g[1] - j as f32, g[2] - k as f32];
+        let mut vals = [0f32; 8];
+        let m = BLOCK_MASK;
+        if (i & m) < m && (j & m) < m && (k & m) < m {
+            // All 8 corners in one block: one lookup.
+            let b = self.block_linear(i >> BLOCK_SHIFT, j >> BLOCK_SHIFT, k >> BLOCK_SHIFT);
+            let slot = self.index[b];
+            if slot == NO_BLOCK {
+                return None;
+            }
+            let block = &self.blocks[slot as usize];
+            let l0 = voxel_linear(i & m, j & m, k & m);
+            const S: usize = BLOCK_SIDE;
+            const OFF: [usize; 8] = [0, 1, S, S + 1, S * S, S * S + 1, S * S + S, S * S + S + 1];
+            let mut unknown = false;
+            for (val, off) in vals.iter_mut().zip(OFF) {
+                unknown |= block.weight[l0 + off] == 0;
+                *val = block.tsdf[l0 + off] as f32;
+            }
+            if unknown {
+                return None;
+            }
+        } else {
+            for (c, val) in vals.iter_mut().enumerate() {
+                let v = self.voxel_in_grid(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+                if v.weight == 0 {
+                    return None;
+                }
+                *val = v.tsdf as f32;
+            }
+        }
+        let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+        let x00 = lerp(vals[0], vals[1], fr[0]);
+        let x10 = lerp(vals[2], vals[3], fr[0]);
+        let x01 = lerp(vals[4], vals[5], fr[0]);
+        let x11 = lerp(vals[6], vals[7], fr[0]);
+        Some(lerp(lerp(x00, x10, fr[1]), lerp(x01, x11, fr[1]), fr[2]))
+    }
+
+    /// The ray parameter (voxels) of the zero crossing near `hit`, where
+    /// the ray enters its first occupied voxel: the crossing lies within
+    /// about a voxel of it, so it is bracketed by samples half a voxel
+    /// apart, starting just past the entry and walking back while positive
+    /// samples are missing; `hit` itself when no bracket is found.
+    #[inline]
+    fn crossing(&self, ray: &GridRay, hit: f32) -> f32 {
+        let mut tb = hit + 0.5;
+        let Some(mut fb) = self.sample(ray, tb) else {
+            return hit;
         };
-        let mut tb = t_neg;
+        if fb >= 0.0 {
+            // Still positive at the voxel's middle: go deeper.
+            tb = hit + 1.0;
+            match self.sample(ray, tb) {
+                Some(f) if f < 0.0 => fb = f,
+                _ => return hit,
+            }
+        }
         for _ in 0..4 {
-            let ta = (tb - 0.5 * vs).max(0.0);
-            let Some(fa) = self.interpolate(&ray.at(ta)) else {
+            let ta = (tb - 0.5).max(0.0);
+            let Some(fa) = self.sample(ray, ta) else {
                 break;
             };
             if fa >= 0.0 {
                 let s = fa / (fa - fb);
-                return Some(ta + (tb - ta) * s as f64);
+                return ta + (tb - ta) * s;
             }
             if ta == 0.0 {
                 break;
@@ -222,6 +573,6 @@ impl TsdfVolume {
             tb = ta;
             fb = fa;
         }
-        Some(hit.distance)
+        hit
     }
 }
