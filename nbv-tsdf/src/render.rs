@@ -6,15 +6,15 @@
 //! sub-blocks whose bounding spheres may cover it. No occupied voxel that a
 //! ray of the tile meets lies before that depth, so each ray starts there.
 //!
-//! The ray is then marched with a traversal of its own (the Amanatides-Woo
-//! order of `cast`, in grid units, `f32`) that stops at the first occupied
-//! voxel only: it skips the cube of blocks without occupied voxels that
-//! the block distance field gives, blocks and 4^3 sub-blocks without
-//! occupied voxels, and steps voxel by voxel inside the others. Every
-//! state of the march is a function of the ray parameter alone (the voxel
-//! whose entry and exit planes bracket it, from the same plane formula
-//! that the voxel steps use), so a ray started anywhere before its first
-//! occupied voxel meets the same voxels as one started at the camera:
+//! The ray is then marched with a traversal of its own that stops at the
+//! first occupied voxel only: Amanatides-Woo steps in grid units (`f32`)
+//! through the 4^3 sub-blocks while they hold no occupied voxel (across
+//! the block distance field's cube of blocks without occupied voxels where
+//! there is one), and through the voxels of those that do. Every plane's
+//! crossing time comes from one formula, whichever level steps across it,
+//! and the cell a march starts in is the one whose planes bracket its
+//! start, so a ray started anywhere before its first occupied voxel meets
+//! the voxels that one started at the camera meets:
 //! [`TsdfVolume::surface_along`] is that march from the camera, and the
 //! image equals it (tested).
 //!
@@ -51,8 +51,8 @@ struct GridRay {
     d: [f32; 3],
     /// `1 / d`, 0 along axes the ray does not move along.
     inv: [f32; 3],
-    /// Added to plane times: 0, or infinity along axes with `d = 0`.
-    bias: [f32; 3],
+    /// `o / d`, negative infinity along axes the ray does not move along.
+    oinv: [f32; 3],
     step: [i32; 3],
 }
 
@@ -62,13 +62,13 @@ impl GridRay {
             o,
             d,
             inv: [0.0; 3],
-            bias: [f32::INFINITY; 3],
+            oinv: [f32::NEG_INFINITY; 3],
             step: [0; 3],
         };
         for a in 0..3 {
             if d[a] != 0.0 {
                 r.inv[a] = 1.0 / d[a];
-                r.bias[a] = 0.0;
+                r.oinv[a] = o[a] * r.inv[a];
                 r.step[a] = if d[a] > 0.0 { 1 } else { -1 };
             }
         }
@@ -76,10 +76,17 @@ impl GridRay {
     }
 
     /// When the ray crosses the plane `x_a = plane` (infinity when it does
-    /// not move along `a`).
+    /// not move along `a`): `plane / d - o / d`, one formula for every
+    /// plane, so that the traversal's levels agree on each plane's time.
+    #[inline(always)]
+    fn plane_time_f(&self, a: usize, plane: f32) -> f32 {
+        plane * self.inv[a] - self.oinv[a]
+    }
+
+    /// [`GridRay::plane_time_f`] of an integer plane.
     #[inline(always)]
     fn plane_time(&self, a: usize, plane: i32) -> f32 {
-        (plane as f32 - self.o[a]) * self.inv[a] + self.bias[a]
+        self.plane_time_f(a, plane as f32)
     }
 
     /// When the ray leaves voxel `i` along axis `a`.
@@ -101,19 +108,6 @@ impl GridRay {
         self.plane_time(0, face(0))
             .min(self.plane_time(1, face(1)))
             .min(self.plane_time(2, face(2)))
-    }
-}
-
-/// The axis whose voxel boundary the ray crosses next (ties: x before y
-/// before z).
-#[inline(always)]
-fn argmin3(t: &[f32; 3]) -> usize {
-    if t[0] <= t[1] && t[0] <= t[2] {
-        0
-    } else if t[1] <= t[2] {
-        1
-    } else {
-        2
     }
 }
 
@@ -364,24 +358,28 @@ impl TsdfVolume {
         Some(self.crossing(ray, hit) as f64 * self.cfg.voxel_size)
     }
 
-    /// The voxel holding the ray at parameter `t` (the one whose entry and
-    /// exit planes bracket it: a function of `t` alone), `None` outside the
-    /// grid. `t` must not be before the ray's entry into the grid.
+    /// The cell of level `shift` (cubes of `2^shift` voxels: 0 voxels, 2
+    /// sub-blocks) holding the ray at parameter `t`: the one whose entry
+    /// and exit planes bracket `t` (a function of `t` alone), `None`
+    /// outside the grid. `t` must not be before the ray's entry into the
+    /// grid.
     #[inline(always)]
-    fn seek(&self, ray: &GridRay, t: f32) -> Option<[i32; 3]> {
+    fn seek(&self, ray: &GridRay, t: f32, shift: i32) -> Option<[i32; 3]> {
         let mut idx = [0i32; 3];
         for (a, i) in idx.iter_mut().enumerate() {
             let n = self.dims[a] as i32;
+            let cells = (n + (1 << shift) - 1) >> shift;
             // Truncation is the floor after the clamp to >= 0 (and `as`
             // saturates).
-            let mut k = ((ray.o[a] + ray.d[a] * t) as i32).clamp(0, n - 1);
+            let mut k = ((ray.o[a] + ray.d[a] * t) as i32).clamp(0, n - 1) >> shift;
             if ray.step[a] != 0 {
-                if ray.exit_time(a, k) <= t {
+                let (up, down) = ((ray.step[a] > 0) as i32, (ray.step[a] < 0) as i32);
+                if ray.plane_time(a, (k + up) << shift) <= t {
                     k += ray.step[a];
-                } else if ray.entry_time(a, k) > t {
+                } else if ray.plane_time(a, (k + down) << shift) > t {
                     k -= ray.step[a];
                 }
-                if k < 0 || k >= n {
+                if k < 0 || k >= cells {
                     return None;
                 }
             }
@@ -390,9 +388,49 @@ impl TsdfVolume {
         Some(idx)
     }
 
+    /// The voxel of sub-block `s` holding the ray at parameter `t`, which
+    /// the ray is in (entered across axis `entry` at `t`, or holding `t`
+    /// when `entry` is 3): along each axis the voxel whose planes bracket
+    /// `t`, kept inside the sub-block (a tie with the sub-block's exit
+    /// plane leaves the ray in its last voxel for no length, as the voxel
+    /// steps do).
+    #[inline(always)]
+    fn descend(&self, ray: &GridRay, t: f32, s: [i32; 3], entry: usize) -> [i32; 3] {
+        let mut idx = [0i32; 3];
+        for (a, i) in idx.iter_mut().enumerate() {
+            let lo = s[a] << SUB_SHIFT;
+            let hi = (lo + SUB_SIDE - 1).min(self.dims[a] as i32 - 1);
+            let step = ray.step[a];
+            *i = if a == entry {
+                if step > 0 {
+                    lo
+                } else {
+                    hi
+                }
+            } else {
+                let mut k = ((ray.o[a] + ray.d[a] * t) as i32).clamp(lo, hi);
+                if step != 0 {
+                    if ray.exit_time(a, k) <= t {
+                        k = (k + step).clamp(lo, hi);
+                    } else if ray.entry_time(a, k) > t {
+                        k = (k - step).clamp(lo, hi);
+                    }
+                }
+                k
+            };
+        }
+        idx
+    }
+
     /// The ray parameter (voxels) where the ray enters its first occupied
     /// voxel at or after `t0` (the parameter itself when that voxel holds
     /// it), `None` when it leaves the grid or passes `tmax` first.
+    ///
+    /// Two levels of Amanatides-Woo steps: through 4^3 sub-blocks while they
+    /// hold no occupied voxel (jumping across the distance field's cube of
+    /// blocks without occupied voxels where it has one), and through the
+    /// voxels of those that do. Sub-block planes are voxel planes with the
+    /// same times, so the two levels visit cells in one order.
     #[inline]
     fn first_occupied(&self, ray: &GridRay, t0: f32, tmax: f32) -> Option<f32> {
         let dims = [
@@ -403,64 +441,102 @@ impl TsdfVolume {
         // The slab test against the grid's box [0, dims].
         let mut t_in = t0.max(0.0);
         let mut t_out = tmax;
-        for a in 0..3 {
+        for (a, &n) in dims.iter().enumerate() {
             if ray.step[a] == 0 {
-                if !(ray.o[a] >= 0.0 && ray.o[a] < dims[a] as f32) {
+                if !(ray.o[a] >= 0.0 && ray.o[a] < n as f32) {
                     return None;
                 }
             } else {
-                let (p, q) = (ray.plane_time(a, 0), ray.plane_time(a, dims[a]));
+                let (p, q) = (ray.plane_time(a, 0), ray.plane_time(a, n));
                 t_in = t_in.max(p.min(q));
                 t_out = t_out.min(p.max(q));
             }
         }
-        if !(t_in < t_out) {
+        if t_in.partial_cmp(&t_out) != Some(std::cmp::Ordering::Less) {
             return None;
         }
-        let mut t = t_in;
-        let mut idx = self.seek(ray, t)?;
-        let mut tnext = [0, 1, 2].map(|a| ray.exit_time(a, idx[a]));
+        let sub_dims = dims.map(|n| (n + SUB_SIDE - 1) >> SUB_SHIFT);
         let field = self.occupied_distance();
-        let side = BLOCK_SIDE as i32;
+        let up = ray.step.map(|s| (s > 0) as i32);
+        // Plane increments of the two levels.
+        let vstep = ray.step.map(|s| s as f32);
+        let sstep = ray.step.map(|s| (s * SUB_SIDE) as f32);
+        let mut t = t_in;
+        let mut s = self.seek(ray, t, SUB_SHIFT)?;
+        let mut entry = 3usize;
+        let mut bl = usize::MAX;
+        let mut occ = 0u16;
+        // The steps below index the per-axis arrays with constants only (one
+        // arm per axis), which keeps them in registers.
         loop {
-            let b = idx.map(|i| i >> BLOCK_SHIFT);
-            let bl = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
-            // The cube of blocks around this one without occupied voxels,
-            // the block, or the sub-block, when it holds none: to its exit.
-            let k = field.get(bl).copied().unwrap_or(0);
-            let occ = self.sub_summary[bl] >> 8;
-            let sc = idx.map(|i| i >> SUB_SHIFT);
-            let bit = (sc[2] & 1) << 2 | (sc[1] & 1) << 1 | (sc[0] & 1);
-            let skip = if k >= 2 {
-                let r = k as i32 - 1;
-                let lo = [0, 1, 2].map(|a| ((b[a] - r) * side).max(0));
-                let hi = [0, 1, 2].map(|a| ((b[a] + r + 1) * side).min(dims[a]));
-                Some((lo, hi))
-            } else if occ == 0 {
-                Some((b.map(|c| c * side), b.map(|c| (c + 1) * side)))
-            } else if occ & (1 << bit) == 0 {
-                Some((sc.map(|c| c * SUB_SIDE), sc.map(|c| (c + 1) * SUB_SIDE)))
-            } else {
-                None
-            };
-            if let Some((lo, hi)) = skip {
-                let texit = ray.box_exit(lo, hi);
-                if !(texit <= tmax && texit < t_out) {
-                    return None;
+            // Sub-block steps until one holds occupied voxels.
+            let mut sp = [0, 1, 2].map(|a| ((s[a] + up[a]) << SUB_SHIFT) as f32);
+            let mut ts = [0, 1, 2].map(|a| ray.plane_time_f(a, sp[a]));
+            loop {
+                let b = s.map(|c| c >> 1);
+                let here = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
+                if here != bl {
+                    bl = here;
+                    let k = field.get(bl).copied().unwrap_or(0);
+                    if k >= 2 {
+                        // The cube of blocks around this one holds no
+                        // occupied voxel: across it.
+                        let r = k as i32 - 1;
+                        let side = BLOCK_SIDE as i32;
+                        let lo = [0, 1, 2].map(|a| ((b[a] - r) * side).max(0));
+                        let hi = [0, 1, 2].map(|a| ((b[a] + r + 1) * side).min(dims[a]));
+                        let texit = ray.box_exit(lo, hi);
+                        if !(texit <= tmax && texit < t_out) {
+                            return None;
+                        }
+                        t = texit;
+                        s = self.seek(ray, t, SUB_SHIFT)?;
+                        sp = [0, 1, 2].map(|a| ((s[a] + up[a]) << SUB_SHIFT) as f32);
+                        ts = [0, 1, 2].map(|a| ray.plane_time_f(a, sp[a]));
+                        entry = 3;
+                        bl = usize::MAX;
+                        continue;
+                    }
+                    occ = self.sub_summary[bl] >> 8;
                 }
-                t = texit;
-                idx = self.seek(ray, t)?;
-                tnext = [0, 1, 2].map(|a| ray.exit_time(a, idx[a]));
-                continue;
+                let bit = (s[2] & 1) << 2 | (s[1] & 1) << 1 | (s[0] & 1);
+                if occ & (1 << bit) != 0 {
+                    break;
+                }
+                macro_rules! sub_step {
+                    ($a:literal) => {{
+                        t = ts[$a];
+                        if t > tmax {
+                            return None;
+                        }
+                        s[$a] += ray.step[$a];
+                        if s[$a] as u32 >= sub_dims[$a] as u32 {
+                            return None;
+                        }
+                        sp[$a] += sstep[$a];
+                        ts[$a] = ray.plane_time_f($a, sp[$a]);
+                        entry = $a;
+                    }};
+                }
+                if ts[0] <= ts[1] && ts[0] <= ts[2] {
+                    sub_step!(0)
+                } else if ts[1] <= ts[2] {
+                    sub_step!(1)
+                } else {
+                    sub_step!(2)
+                }
             }
-            // Voxel by voxel through this sub-block.
+            // Voxel steps through occupied sub-blocks.
+            let mut idx = self.descend(ray, t, s, entry);
+            let mut vp = [0, 1, 2].map(|a| (idx[a] + up[a]) as f32);
+            let mut tnext = [0, 1, 2].map(|a| ray.plane_time_f(a, vp[a]));
             let slot = self.index[bl];
             debug_assert!(
                 slot != NO_BLOCK,
                 "a block with occupied voxels is allocated"
             );
-            let block = &self.blocks[slot as usize];
-            loop {
+            let mut block = &self.blocks[slot as usize];
+            'voxels: loop {
                 let l = voxel_linear(
                     idx[0] as usize & BLOCK_MASK,
                     idx[1] as usize & BLOCK_MASK,
@@ -469,18 +545,46 @@ impl TsdfVolume {
                 if block.weight[l] != 0 && block.tsdf[l] < 0 {
                     return Some(t);
                 }
-                let a = argmin3(&tnext);
-                t = tnext[a];
-                if t > tmax {
-                    return None;
+                macro_rules! voxel_step {
+                    ($a:literal) => {{
+                        t = tnext[$a];
+                        if t > tmax {
+                            return None;
+                        }
+                        idx[$a] += ray.step[$a];
+                        if idx[$a] as u32 >= dims[$a] as u32 {
+                            return None;
+                        }
+                        vp[$a] += vstep[$a];
+                        tnext[$a] = ray.plane_time_f($a, vp[$a]);
+                        if idx[$a] >> SUB_SHIFT != s[$a] {
+                            s[$a] = idx[$a] >> SUB_SHIFT;
+                            entry = $a;
+                            if s[$a] >> 1 != (s[$a] - ray.step[$a]) >> 1 {
+                                // Into another block.
+                                bl = self.block_linear(
+                                    (s[0] >> 1) as usize,
+                                    (s[1] >> 1) as usize,
+                                    (s[2] >> 1) as usize,
+                                );
+                                occ = self.sub_summary[bl] >> 8;
+                                if occ != 0 {
+                                    block = &self.blocks[self.index[bl] as usize];
+                                }
+                            }
+                            let bit = (s[2] & 1) << 2 | (s[1] & 1) << 1 | (s[0] & 1);
+                            if occ & (1 << bit) == 0 {
+                                break 'voxels; // back to sub-block steps
+                            }
+                        }
+                    }};
                 }
-                idx[a] += ray.step[a];
-                if idx[a] < 0 || idx[a] >= dims[a] {
-                    return None;
-                }
-                tnext[a] = ray.exit_time(a, idx[a]);
-                if idx[a] >> SUB_SHIFT != sc[a] {
-                    break;
+                if tnext[0] <= tnext[1] && tnext[0] <= tnext[2] {
+                    voxel_step!(0)
+                } else if tnext[1] <= tnext[2] {
+                    voxel_step!(1)
+                } else {
+                    voxel_step!(2)
                 }
             }
         }
