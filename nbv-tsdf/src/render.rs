@@ -233,14 +233,17 @@ impl TsdfVolume {
         let tw = w.div_ceil(RANGE_TILE);
         let origin = self.grid_point(&Point3::from(pose.translation.vector));
         let inv_vs = 1.0 / self.cfg.voxel_size;
+        // `pixel_ray`'s x per column (its y depends on the row only).
+        let xs: Vec<f64> = (0..w).map(|u| intr.pixel_ray(u, 0).x).collect();
         img.data.par_chunks_mut(w).enumerate().for_each(|(v, row)| {
             let tiles = &near[(v / RANGE_TILE) * tw..(v / RANGE_TILE + 1) * tw];
+            let y = intr.pixel_ray(0, v).y;
             for (u, out) in row.iter_mut().enumerate() {
                 let z0 = tiles[u / RANGE_TILE];
                 if z0 == f32::INFINITY || z0 as f64 > intr.max_range {
                     continue; // no occupied sub-block projects here
                 }
-                let dc = intr.pixel_ray(u, v);
+                let dc = Vector3::new(xs[u], y, 1.0); // = intr.pixel_ray(u, v)
                 let norm = dc.norm();
                 let dir = pose.rotation * (dc / norm);
                 let ray = GridRay::new(origin, [dir.x as f32, dir.y as f32, dir.z as f32]);
@@ -353,7 +356,7 @@ impl TsdfVolume {
         if max_range.is_nan() || max_range <= 0.0 {
             return None;
         }
-        let tmax = (max_range / self.cfg.voxel_size) as f32;
+        let tmax = (max_range * (1.0 / self.cfg.voxel_size)) as f32;
         let hit = self.first_occupied(ray, t0, tmax)?;
         Some(self.crossing(ray, hit) as f64 * self.cfg.voxel_size)
     }
@@ -462,7 +465,11 @@ impl TsdfVolume {
         let vstep = ray.step.map(|s| s as f32);
         let sstep = ray.step.map(|s| (s * SUB_SIDE) as f32);
         let mut t = t_in;
-        let mut s = self.seek(ray, t, SUB_SHIFT)?;
+        // The voxel holding `t`, and its sub-block; `entry` is the axis
+        // across which the ray entered the sub-block at `t`, or 3 while
+        // `idx` is the voxel holding `t`.
+        let mut idx = self.seek(ray, t, 0)?;
+        let mut s = idx.map(|i| i >> SUB_SHIFT);
         let mut entry = 3usize;
         let mut bl = usize::MAX;
         let mut occ = 0u16;
@@ -490,7 +497,8 @@ impl TsdfVolume {
                             return None;
                         }
                         t = texit;
-                        s = self.seek(ray, t, SUB_SHIFT)?;
+                        idx = self.seek(ray, t, 0)?;
+                        s = idx.map(|i| i >> SUB_SHIFT);
                         sp = [0, 1, 2].map(|a| ((s[a] + up[a]) << SUB_SHIFT) as f32);
                         ts = [0, 1, 2].map(|a| ray.plane_time_f(a, sp[a]));
                         entry = 3;
@@ -506,7 +514,9 @@ impl TsdfVolume {
                 macro_rules! sub_step {
                     ($a:literal) => {{
                         t = ts[$a];
-                        if t > tmax {
+                        // Past the grid's end (the last sub-blocks may
+                        // reach beyond it), or past the range.
+                        if t > tmax || t >= t_out {
                             return None;
                         }
                         s[$a] += ray.step[$a];
@@ -527,7 +537,9 @@ impl TsdfVolume {
                 }
             }
             // Voxel steps through occupied sub-blocks.
-            let mut idx = self.descend(ray, t, s, entry);
+            if entry != 3 {
+                idx = self.descend(ray, t, s, entry);
+            }
             let mut vp = [0, 1, 2].map(|a| (idx[a] + up[a]) as f32);
             let mut tnext = [0, 1, 2].map(|a| ray.plane_time_f(a, vp[a]));
             let slot = self.index[bl];
@@ -599,12 +611,17 @@ impl TsdfVolume {
         if !(g[0] >= 0.0 && g[1] >= 0.0 && g[2] >= 0.0) {
             return None;
         }
-        // Truncation is the floor for these values (`as` saturates).
-        let (i, j, k) = (g[0] as usize, g[1] as usize, g[2] as usize);
-        if i + 1 >= self.dims[0] || j + 1 >= self.dims[1] || k + 1 >= self.dims[2] {
+        // Truncation is the floor for these values (`as` saturates; `i32`
+        // converts in one instruction, `usize` does not).
+        let c = g.map(|x| x as i32);
+        if c[0] + 1 >= self.dims[0] as i32
+            || c[1] + 1 >= self.dims[1] as i32
+            || c[2] + 1 >= self.dims[2] as i32
+        {
             return None;
         }
-        let fr = [g[0] - i as f32, g[1] - j as f32, g[2] - k as f32];
+        let fr = [0, 1, 2].map(|a| g[a] - c[a] as f32);
+        let (i, j, k) = (c[0] as usize, c[1] as usize, c[2] as usize);
         let mut vals = [0f32; 8];
         let m = BLOCK_MASK;
         if (i & m) < m && (j & m) < m && (k & m) < m {
@@ -678,5 +695,89 @@ impl TsdfVolume {
             fb = fa;
         }
         hit
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{TsdfConfig, Voxel};
+    use nbv_core::{Aabb, RayStop, StopRule};
+
+    /// The renderer's traversal stops where `cast` with `StopRule::Occupied`
+    /// stops, from the camera and from any start before that stop, on a
+    /// pseudo-random map of scattered occupied voxels and slabs (grid not a
+    /// multiple of the block side).
+    #[test]
+    fn traversal_stops_where_cast_stops() {
+        let b = Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(1.3, 1.1, 0.9)).unwrap();
+        let mut map = TsdfVolume::new(TsdfConfig::with_bounds(b, 0.02, 3.0)).unwrap();
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let dims = map.dims();
+        let occupied = Voxel {
+            tsdf: -1000,
+            weight: 1,
+        };
+        for _ in 0..300 {
+            let r = next();
+            let (i, j, k) = (
+                (r % dims[0] as u64) as usize,
+                ((r >> 20) % dims[1] as u64) as usize,
+                ((r >> 40) % dims[2] as u64) as usize,
+            );
+            map.set_voxel(i, j, k, occupied);
+        }
+        for j in 0..dims[1] {
+            for k in 0..dims[2] {
+                if (j / 7 + k / 5) % 3 == 0 {
+                    map.set_voxel(50, j, k, occupied);
+                }
+            }
+        }
+        let unit = |r: u64| (r % 2001) as f64 / 1000.0 - 1.0;
+        let mut hits = 0;
+        for n in 0..4000 {
+            let o = Point3::new(
+                0.05 + 1.2 * (next() % 1000) as f64 / 1000.0,
+                0.05 + 1.0 * (next() % 1000) as f64 / 1000.0,
+                0.05 + 0.8 * (next() % 1000) as f64 / 1000.0,
+            );
+            let mut d = Vector3::new(unit(next()), unit(next()), unit(next()));
+            if n % 10 == 0 {
+                d[(n / 10) % 3] = 0.0; // rays in a grid plane
+            }
+            if d.norm() < 1e-3 {
+                continue;
+            }
+            let d = d.normalize();
+            let max = 2.0;
+            let want = map.cast_ray(&Ray { origin: o, dir: d }, max, &StopRule::Occupied);
+            let ray = GridRay::new(map.grid_point(&o), [d.x as f32, d.y as f32, d.z as f32]);
+            let tmax = (max / map.cfg.voxel_size) as f32;
+            let got = map.first_occupied(&ray, 0.0, tmax);
+            let vs = map.cfg.voxel_size;
+            match (want.stop, got) {
+                (RayStop::Occupied, Some(t)) => {
+                    hits += 1;
+                    let t = t as f64 * vs;
+                    assert!((t - want.distance).abs() < 1e-5, "ray {n}: {t} vs {want:?}");
+                    // Started anywhere before the stop: the same stop.
+                    let start = (t / vs) as f32 * (next() % 100) as f32 / 100.0;
+                    let again = map.first_occupied(&ray, start, tmax);
+                    assert_eq!(again, got, "ray {n} from {start}");
+                }
+                (RayStop::Occupied, None) | (_, Some(_)) => {
+                    panic!("ray {n}: cast {want:?}, traversal {got:?}")
+                }
+                _ => {}
+            }
+        }
+        assert!(hits > 400, "{hits} hits");
     }
 }
