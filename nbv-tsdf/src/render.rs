@@ -699,6 +699,7 @@ impl TsdfVolume {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use crate::{TsdfConfig, Voxel};
