@@ -141,6 +141,13 @@ fn near_footprint(
     fp
 }
 
+/// `[f(0), f(1), f(2)]`, written out (`[0, 1, 2].map(f)` compiles to a
+/// call of `try_map` that is not inlined in the hot loops).
+#[inline(always)]
+fn per_axis<T>(f: impl Fn(usize) -> T) -> [T; 3] {
+    [f(0), f(1), f(2)]
+}
+
 impl TsdfVolume {
     /// Trilinearly interpolated TSDF value (fraction of the truncation, in
     /// `[-1, 1]`) at a world point; `None` when one of the 8 surrounding
@@ -458,18 +465,33 @@ impl TsdfVolume {
         if t_in.partial_cmp(&t_out) != Some(std::cmp::Ordering::Less) {
             return None;
         }
-        let sub_dims = dims.map(|n| (n + SUB_SIDE - 1) >> SUB_SHIFT);
+        let sub_dims = per_axis(|a| {
+            let n = dims[a];
+            (n + SUB_SIDE - 1) >> SUB_SHIFT
+        });
         let field = self.occupied_distance();
-        let up = ray.step.map(|s| (s > 0) as i32);
+        let up = per_axis(|a| {
+            let s = ray.step[a];
+            (s > 0) as i32
+        });
         // Plane increments of the two levels.
-        let vstep = ray.step.map(|s| s as f32);
-        let sstep = ray.step.map(|s| (s * SUB_SIDE) as f32);
+        let vstep = per_axis(|a| {
+            let s = ray.step[a];
+            s as f32
+        });
+        let sstep = per_axis(|a| {
+            let s = ray.step[a];
+            (s * SUB_SIDE) as f32
+        });
         let mut t = t_in;
         // The voxel holding `t`, and its sub-block; `entry` is the axis
         // across which the ray entered the sub-block at `t`, or 3 while
         // `idx` is the voxel holding `t`.
         let mut idx = self.seek(ray, t, 0)?;
-        let mut s = idx.map(|i| i >> SUB_SHIFT);
+        let mut s = per_axis(|a| {
+            let i = idx[a];
+            i >> SUB_SHIFT
+        });
         let mut entry = 3usize;
         let mut bl = usize::MAX;
         let mut occ = 0u16;
@@ -477,10 +499,13 @@ impl TsdfVolume {
         // arm per axis), which keeps them in registers.
         loop {
             // Sub-block steps until one holds occupied voxels.
-            let mut sp = [0, 1, 2].map(|a| ((s[a] + up[a]) << SUB_SHIFT) as f32);
-            let mut ts = [0, 1, 2].map(|a| ray.plane_time_f(a, sp[a]));
+            let mut sp = per_axis(|a| ((s[a] + up[a]) << SUB_SHIFT) as f32);
+            let mut ts = per_axis(|a| ray.plane_time_f(a, sp[a]));
             loop {
-                let b = s.map(|c| c >> 1);
+                let b = per_axis(|a| {
+                    let c = s[a];
+                    c >> 1
+                });
                 let here = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
                 if here != bl {
                     bl = here;
@@ -490,17 +515,20 @@ impl TsdfVolume {
                         // occupied voxel: across it.
                         let r = k as i32 - 1;
                         let side = BLOCK_SIDE as i32;
-                        let lo = [0, 1, 2].map(|a| ((b[a] - r) * side).max(0));
-                        let hi = [0, 1, 2].map(|a| ((b[a] + r + 1) * side).min(dims[a]));
+                        let lo = per_axis(|a| ((b[a] - r) * side).max(0));
+                        let hi = per_axis(|a| ((b[a] + r + 1) * side).min(dims[a]));
                         let texit = ray.box_exit(lo, hi);
                         if !(texit <= tmax && texit < t_out) {
                             return None;
                         }
                         t = texit;
                         idx = self.seek(ray, t, 0)?;
-                        s = idx.map(|i| i >> SUB_SHIFT);
-                        sp = [0, 1, 2].map(|a| ((s[a] + up[a]) << SUB_SHIFT) as f32);
-                        ts = [0, 1, 2].map(|a| ray.plane_time_f(a, sp[a]));
+                        s = per_axis(|a| {
+                            let i = idx[a];
+                            i >> SUB_SHIFT
+                        });
+                        sp = per_axis(|a| ((s[a] + up[a]) << SUB_SHIFT) as f32);
+                        ts = per_axis(|a| ray.plane_time_f(a, sp[a]));
                         entry = 3;
                         bl = usize::MAX;
                         continue;
@@ -540,8 +568,8 @@ impl TsdfVolume {
             if entry != 3 {
                 idx = self.descend(ray, t, s, entry);
             }
-            let mut vp = [0, 1, 2].map(|a| (idx[a] + up[a]) as f32);
-            let mut tnext = [0, 1, 2].map(|a| ray.plane_time_f(a, vp[a]));
+            let mut vp = per_axis(|a| (idx[a] + up[a]) as f32);
+            let mut tnext = per_axis(|a| ray.plane_time_f(a, vp[a]));
             let slot = self.index[bl];
             debug_assert!(
                 slot != NO_BLOCK,
@@ -607,20 +635,23 @@ impl TsdfVolume {
     /// outside the grid.
     #[inline(always)]
     fn sample(&self, ray: &GridRay, t: f32) -> Option<f32> {
-        let g = [0, 1, 2].map(|a| ray.o[a] + ray.d[a] * t - 0.5);
+        let g = per_axis(|a| ray.o[a] + ray.d[a] * t - 0.5);
         if !(g[0] >= 0.0 && g[1] >= 0.0 && g[2] >= 0.0) {
             return None;
         }
         // Truncation is the floor for these values (`as` saturates; `i32`
         // converts in one instruction, `usize` does not).
-        let c = g.map(|x| x as i32);
+        let c = per_axis(|a| {
+            let x = g[a];
+            x as i32
+        });
         if c[0] + 1 >= self.dims[0] as i32
             || c[1] + 1 >= self.dims[1] as i32
             || c[2] + 1 >= self.dims[2] as i32
         {
             return None;
         }
-        let fr = [0, 1, 2].map(|a| g[a] - c[a] as f32);
+        let fr = per_axis(|a| g[a] - c[a] as f32);
         let (i, j, k) = (c[0] as usize, c[1] as usize, c[2] as usize);
         let mut vals = [0f32; 8];
         let m = BLOCK_MASK;
