@@ -94,13 +94,7 @@ mod tests {
     /// a change to the map gives a new field.
     #[test]
     fn the_field_is_the_capped_chebyshev_distance_to_occupied_blocks() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::test_rng(0x9e37_79b9_7f4a_7c15);
         for (extent, n) in [
             ([0.8, 0.6, 0.4], 3),
             ([2.4, 1.9, 0.5], 12),

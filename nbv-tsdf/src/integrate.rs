@@ -1253,13 +1253,8 @@ mod tests {
         use crate::volume::Voxel;
         use nbv_core::nalgebra::Vector3;
         let (w, h) = (64usize, 48usize);
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut bits = crate::test_rng(0x2545_f491_4f6c_dd1d);
+        let mut rnd = move || (bits() >> 11) as f64 / (1u64 << 53) as f64;
         let mut depth = vec![0f32; w * h];
         let mut edge = vec![0u8; w * h + super::EDGE_PAD];
         for (d, e) in depth.iter_mut().zip(edge.iter_mut()) {
@@ -1353,13 +1348,8 @@ mod tests {
         use super::BandMarker;
         use nbv_core::nalgebra::Vector3;
         use std::sync::atomic::{AtomicU8, Ordering};
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f32 / (1u64 << 53) as f32
-        };
+        let mut bits = crate::test_rng(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = move || (bits() >> 11) as f32 / (1u64 << 53) as f32;
         let bd = [12usize, 10, 7];
         let nb = bd[0] * bd[1] * bd[2];
         let mut total = 0;

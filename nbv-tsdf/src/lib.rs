@@ -89,3 +89,15 @@ pub use config::TsdfConfig;
 pub use error::TsdfError;
 pub use mesh::{Crop, Mesh};
 pub use volume::{TsdfVolume, Voxel, BLOCK_SIDE};
+
+/// A xorshift64 generator for the unit tests' random cases (deterministic
+/// for a seed).
+#[cfg(test)]
+pub(crate) fn test_rng(mut seed: u64) -> impl FnMut() -> u64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    }
+}

@@ -141,6 +141,18 @@ fn near_footprint(
     fp
 }
 
+/// Trilinear blend of the 8 corner values of a cell (corner `c` at offset
+/// `(c & 1, c >> 1 & 1, c >> 2 & 1)`) at the fractions `fr` along x, y, z.
+#[inline(always)]
+fn trilinear(vals: &[f32; 8], fr: [f32; 3]) -> f32 {
+    let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+    let x00 = lerp(vals[0], vals[1], fr[0]);
+    let x10 = lerp(vals[2], vals[3], fr[0]);
+    let x01 = lerp(vals[4], vals[5], fr[0]);
+    let x11 = lerp(vals[6], vals[7], fr[0]);
+    lerp(lerp(x00, x10, fr[1]), lerp(x01, x11, fr[1]), fr[2])
+}
+
 /// `[f(0), f(1), f(2)]`, written out (`[0, 1, 2].map(f)` compiles to a
 /// call of `try_map` that is not inlined in the hot loops).
 #[inline(always)]
@@ -207,13 +219,7 @@ impl TsdfVolume {
                 *val = v.value();
             }
         }
-        let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
-        let x00 = lerp(vals[0], vals[1], fr[0]);
-        let x10 = lerp(vals[2], vals[3], fr[0]);
-        let x01 = lerp(vals[4], vals[5], fr[0]);
-        let x11 = lerp(vals[6], vals[7], fr[0]);
-        let acc = lerp(lerp(x00, x10, fr[1]), lerp(x01, x11, fr[1]), fr[2]);
-        Some(acc)
+        Some(trilinear(&vals, fr))
     }
 
     /// Renders a z-depth image (metres; 0 = no surface) of the fused surface
@@ -683,12 +689,7 @@ impl TsdfVolume {
                 *val = v.tsdf as f32;
             }
         }
-        let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
-        let x00 = lerp(vals[0], vals[1], fr[0]);
-        let x10 = lerp(vals[2], vals[3], fr[0]);
-        let x01 = lerp(vals[4], vals[5], fr[0]);
-        let x11 = lerp(vals[6], vals[7], fr[0]);
-        Some(lerp(lerp(x00, x10, fr[1]), lerp(x01, x11, fr[1]), fr[2]))
+        Some(trilinear(&vals, fr))
     }
 
     /// The ray parameter (voxels) of the zero crossing near `hit`, where
@@ -744,13 +745,7 @@ mod tests {
     fn traversal_stops_where_cast_stops() {
         let b = Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(1.3, 1.1, 0.9)).unwrap();
         let mut map = TsdfVolume::new(TsdfConfig::with_bounds(b, 0.02, 3.0)).unwrap();
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::test_rng(0x9e37_79b9_7f4a_7c15);
         let dims = map.dims();
         let occupied = Voxel {
             tsdf: -1000,

@@ -524,13 +524,7 @@ mod tests {
     /// in-grid voxels, on pseudo-random blocks cut by the grid's end.
     #[test]
     fn summaries_match_the_voxels_of_each_sub_block() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::test_rng(0x2545_f491_4f6c_dd1d);
         for case in 0..200 {
             let mut block = Block::EMPTY;
             // Sparse or dense patterns of unknown, empty and occupied voxels.
