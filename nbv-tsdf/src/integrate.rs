@@ -27,9 +27,10 @@
 //! Speed. The per-block kernel updates eight voxels of a block row per
 //! AVX2 vector where the CPU has AVX2 (detected at run time; the same
 //! arithmetic as the per-voxel code, bit for bit, tested), and otherwise
-//! runs a lane-wise form of it that the compiler vectorises for the
-//! baseline target. The depth preprocessing (effective depth, edges,
-//! tiles) is parallel over rows. Band mode computes the block ranges of
+//! runs a lane-wise form of it, written so that the compiler can vectorise
+//! it for the baseline target (also tested against the per-voxel code).
+//! The depth preprocessing (effective depth, edges, tiles) is parallel
+//! over rows. Band mode computes the block ranges of
 //! eight pixels per AVX2 vector (same arithmetic as the per-pixel code,
 //! tested to mark the same blocks) and skips a pixel whose range equals
 //! its left neighbour's.
@@ -733,7 +734,7 @@ const EDGE_PAD: usize = 3;
 /// number of voxels that changed.
 ///
 /// Where the CPU has AVX2 (detected at run time), eight voxels of a block
-/// row are updated per vector by `update_block_avx2`: the results are bit
+/// row are updated per vector by `avx2::update_block`: the results are bit
 /// for bit those of the per-voxel code (the same IEEE operations in the
 /// same order, no fused multiply-add; tested against it).
 fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usize; 3]) -> u32 {
@@ -946,8 +947,8 @@ mod avx2 {
 
 /// The kernel of [`update_block`], written lane-wise over the eight voxels
 /// of a block row (every step a loop over the lanes without branches, so
-/// that the compiler vectorises it) with the per-voxel arithmetic of
-/// `update_voxel_reference`.
+/// that the compiler can vectorise it) with the per-voxel arithmetic of
+/// `update_block_reference`: the kernel where the CPU has no AVX2.
 #[inline(always)]
 fn update_block_rows(
     block: &mut Block,
