@@ -27,8 +27,7 @@
 //! Speed. The per-block kernel updates eight voxels of a block row per
 //! AVX2 vector where the CPU has AVX2 (detected at run time; the same
 //! arithmetic as the per-voxel code, bit for bit, tested), and otherwise
-//! runs a lane-wise form of it, written so that the compiler can vectorise
-//! it for the baseline target (also tested against the per-voxel code).
+//! runs the per-voxel code.
 //! The depth preprocessing (effective depth, edges, tiles) is parallel
 //! over rows. Band mode computes the block ranges of
 //! eight pixels per AVX2 vector (same arithmetic as the per-pixel code,
@@ -749,11 +748,7 @@ fn update_block(block: &mut Block, k: &Kernel<'_>, base: Vector3<f32>, ext: [usi
         // image sizes are those the kernel requires.
         return unsafe { avx2::update_block(block, k, base, ext) };
     }
-    if pixels > u32::MAX as usize {
-        // Pixel indices past 32 bits: the per-voxel kernel.
-        return update_block_reference(block, k, base, ext);
-    }
-    update_block_rows(block, k, base, ext)
+    update_block_reference(block, k, base, ext)
 }
 
 /// The AVX2 kernel of [`update_block`].
@@ -765,10 +760,11 @@ mod avx2 {
     use std::arch::x86_64::*;
 
     /// One block, eight voxels (a row along x) per vector. Lane for lane
-    /// the operations of `update_block_reference` and `fused`: the
-    /// projection, the pixel lookup (gathers), the observation and the
-    /// running average, with the voxels that take no observation blended
-    /// back unchanged.
+    /// the operations of `update_block_reference`: the projection, the
+    /// pixel lookup (gathers), the observation and `fuse_voxel`'s running
+    /// average (without its shortcut for free voxels observed free, which
+    /// gives the same values: tested), with the voxels that take no
+    /// observation blended back unchanged.
     ///
     /// # Safety
     /// The CPU must support AVX2; `k.depth` must hold `width * height`
@@ -885,7 +881,7 @@ mod avx2 {
                 }
                 let obs =
                     _mm256_blendv_ps(one, _mm256_min_ps(_mm256_mul_ps(sdf, inv_trunc), one), pos);
-                // The running average (`fused`).
+                // The running average (`fuse_voxel`).
                 let start = voxel_linear(0, y, z);
                 // The row's eight voxels: 16 bytes of TSDF values and
                 // 8 bytes of weights, widened to i32 lanes.
@@ -945,83 +941,9 @@ mod avx2 {
     }
 }
 
-/// The kernel of [`update_block`], written lane-wise over the eight voxels
-/// of a block row (every step a loop over the lanes without branches, so
-/// that the compiler can vectorise it) with the per-voxel arithmetic of
-/// `update_block_reference`: the kernel where the CPU has no AVX2.
-#[inline(always)]
-fn update_block_rows(
-    block: &mut Block,
-    k: &Kernel<'_>,
-    base: Vector3<f32>,
-    ext: [usize; 3],
-) -> u32 {
-    const L: usize = BLOCK_SIDE;
-    let mut changed = 0u32;
-    let inv_trunc = 1.0 / k.trunc;
-    let (wf, hf) = (k.width as f32, k.height as f32);
-    let (sx, sy, sz) = (k.step[0].x, k.step[0].y, k.step[0].z);
-    let mut xs = [0f32; L];
-    for (x, v) in xs.iter_mut().enumerate() {
-        *v = x as f32;
-    }
-    for z in 0..ext[2] {
-        for y in 0..ext[1] {
-            let row = base + k.step[1] * y as f32 + k.step[2] * z as f32;
-            let start = voxel_linear(0, y, z);
-            let mut pix = [0u32; L];
-            let mut inb = [false; L];
-            let mut pz = [0f32; L];
-            for x in 0..L {
-                let (px, py, zz) = (row.x + sx * xs[x], row.y + sy * xs[x], row.z + sz * xs[x]);
-                let inv = 1.0 / zz;
-                // Pixel (u, v) = floor(projection + 0.5); for values >= 0
-                // the truncating cast is that floor, without a libm call.
-                let u = k.fx * px * inv + k.cx + 0.5;
-                let v = k.fy * py * inv + k.cy + 0.5;
-                let ok = zz > 1e-4 && u >= 0.0 && v >= 0.0 && u < wf && v < hf && x < ext[0];
-                // In 32 bits (the caller checked that the image fits).
-                let p = (v as i32 as u32) * (k.width as u32) + u as i32 as u32;
-                pix[x] = if ok { p } else { 0 };
-                inb[x] = ok;
-                pz[x] = zz;
-            }
-            let mut d = [0f32; L];
-            let mut e = [0u8; L];
-            for x in 0..L {
-                d[x] = k.depth[pix[x] as usize];
-                e[x] = k.edge[pix[x] as usize];
-            }
-            let mut obs = [0f32; L];
-            let mut valid = [false; L];
-            for x in 0..L {
-                let sdf = d[x] - pz[x];
-                let surf = d[x] > 0.0 && !(sdf < -k.trunc || (sdf < 0.0 && e[x] != 0));
-                let carve = d[x] < 0.0 && pz[x] < -d[x];
-                valid[x] = inb[x] && (surf || carve);
-                obs[x] = if d[x] > 0.0 {
-                    (sdf * inv_trunc).min(1.0)
-                } else {
-                    1.0
-                };
-            }
-            let tsdf = &mut block.tsdf[start..start + L];
-            let weight = &mut block.weight[start..start + L];
-            for x in 0..L {
-                let old = (tsdf[x], weight[x]);
-                let new = fused(old.0, old.1, obs[x], k.max_weight);
-                let take = valid[x];
-                changed += (take && new != old) as u32;
-                (tsdf[x], weight[x]) = if take { new } else { old };
-            }
-        }
-    }
-    changed
-}
-
-/// Per-voxel reference of [`update_block_rows`] (the kernel before it was
-/// written lane-wise): used for images of more than 2^32 pixels, and by
-/// the tests.
+/// The per-voxel kernel: [`update_block`] where the CPU has no AVX2 (or
+/// the image is past the AVX2 kernel's 2^31 pixels), and the tests'
+/// reference for the AVX2 kernel.
 fn update_block_reference(
     block: &mut Block,
     k: &Kernel<'_>,
@@ -1071,19 +993,6 @@ fn update_block_reference(
         }
     }
     changed
-}
-
-/// The voxel (quantised TSDF value, weight) after the running average
-/// with an observation `obs` (fraction of the truncation, `[-1, 1]`),
-/// without branches: the arithmetic of [`fuse_voxel`].
-#[inline(always)]
-fn fused(tsdf: i16, weight: u8, obs: f32, max_weight: u8) -> (i16, u8) {
-    let w0 = weight as f32;
-    let f = (tsdf as f32 * (1.0 / TSDF_SCALE) * w0 + obs) / (w0 + 1.0);
-    (
-        round_to_i16(f * TSDF_SCALE),
-        weight.saturating_add(1).min(max_weight),
-    )
 }
 
 /// The running average of one voxel (quantised TSDF value `tsdf`, weight
@@ -1243,13 +1152,13 @@ mod tests {
         }
     }
 
-    /// The lane-wise kernel, in the build's baseline code and compiled for
-    /// AVX2 (where the CPU has it), gives bit for bit the voxels and the
-    /// change count of the per-voxel reference, for blocks cut by the
-    /// image border, the camera plane, surfaces, edges, no-return carving,
-    /// saturated weights and the grid's edge.
+    /// The AVX2 kernel (where the CPU has it; called directly and through
+    /// the dispatch) gives bit for bit the voxels and the change count of
+    /// the per-voxel kernel, for blocks cut by the image border, the camera
+    /// plane, surfaces, edges, no-return carving, saturated weights and the
+    /// grid's edge.
     #[test]
-    fn lane_kernel_equals_the_per_voxel_reference() {
+    fn avx2_kernel_equals_the_per_voxel_kernel() {
         use super::{Block, Kernel};
         use crate::volume::Voxel;
         use nbv_core::nalgebra::Vector3;
@@ -1315,15 +1224,12 @@ mod tests {
                 }
             }
             let mut fast = block.clone();
-            let mut generic = block.clone();
             #[cfg(target_arch = "x86_64")]
             let mut vector = block.clone();
             let n_ref = super::update_block_reference(&mut block, &k, base, ext);
             let n_fast = super::update_block(&mut fast, &k, base, ext);
-            let n_generic = super::update_block_rows(&mut generic, &k, base, ext);
             assert_eq!(n_fast, n_ref, "case {case}");
-            assert_eq!(n_generic, n_ref, "case {case}");
-            assert!(fast == block && generic == block, "case {case}");
+            assert!(fast == block, "case {case}");
             #[cfg(target_arch = "x86_64")]
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: AVX2 is present; the images have the kernel's sizes.
