@@ -16,7 +16,8 @@ pub(crate) struct Footprint {
     pub zmin: f64,
     pub zmax: f64,
     /// The sphere reaches within 1 mm of the camera plane: the bounds are
-    /// the whole image.
+    /// the whole image, except along an image axis on which the sphere lies
+    /// wholly on one side of the optical axis (see [`sphere_footprint`]).
     pub near: bool,
 }
 
@@ -33,11 +34,27 @@ pub(crate) fn sphere_footprint(
         return None;
     }
     if zmin <= 1e-3 {
+        // Along an image axis on which the sphere lies wholly on one side
+        // of the optical axis, its points in front of the camera project
+        // beyond the bound that its extreme coordinate at its largest
+        // depth gives (`x / z >= (c.x - r) / zmax` when `c.x - r > 0`, and
+        // so on); otherwise that axis is the whole image.
+        let bounds = |x: f64, f: f64, cc: f64, n: usize| {
+            if f > 0.0 && x - radius > 0.0 {
+                (f * (x - radius) / zmax + cc, n as f64)
+            } else if f > 0.0 && x + radius < 0.0 {
+                (-1.0, f * (x + radius) / zmax + cc)
+            } else {
+                (-1.0, n as f64)
+            }
+        };
+        let (u0, u1) = bounds(c.x, k.fx, k.cx, k.width);
+        let (v0, v1) = bounds(c.y, k.fy, k.cy, k.height);
         return Some(Footprint {
-            u0: -1.0,
-            u1: k.width as f64,
-            v0: -1.0,
-            v1: k.height as f64,
+            u0,
+            u1,
+            v0,
+            v1,
             zmin,
             zmax,
             near: true,

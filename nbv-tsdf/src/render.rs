@@ -111,36 +111,6 @@ impl GridRay {
     }
 }
 
-/// A footprint for a sphere (centre `c`, camera frame) that reaches the
-/// camera's plane, for which [`crate::footprint::sphere_footprint`] gives
-/// the whole image (`fp`): along each image axis on which the sphere lies
-/// wholly on one side of the optical axis, the points in front of the
-/// camera project beyond the bound that the sphere's extreme coordinate at
-/// its largest depth gives (`x / z >= (c.x - r) / zmax` when `c.x - r > 0`,
-/// and so on); the other side is unbounded.
-fn near_footprint(
-    mut fp: crate::footprint::Footprint,
-    c: &Vector3<f64>,
-    radius: f64,
-    k: &CameraIntrinsics,
-) -> crate::footprint::Footprint {
-    if !(k.fx > 0.0 && k.fy > 0.0 && fp.zmax > 0.0) {
-        return fp;
-    }
-    let bounds = |x: f64, f: f64, cc: f64| {
-        if x - radius > 0.0 {
-            (f * (x - radius) / fp.zmax + cc, f64::INFINITY)
-        } else if x + radius < 0.0 {
-            (f64::NEG_INFINITY, f * (x + radius) / fp.zmax + cc)
-        } else {
-            (f64::NEG_INFINITY, f64::INFINITY)
-        }
-    };
-    (fp.u0, fp.u1) = bounds(c.x, k.fx, k.cx);
-    (fp.v0, fp.v1) = bounds(c.y, k.fy, k.cy);
-    fp
-}
-
 /// Trilinear blend of the 8 corner values of a cell (corner `c` at offset
 /// `(c & 1, c >> 1 & 1, c >> 2 & 1)`) at the fractions `fr` along x, y, z.
 #[inline(always)]
@@ -315,11 +285,6 @@ impl TsdfVolume {
                 let c = corner + off;
                 let Some(fp) = crate::footprint::sphere_footprint(&c, radius, intr) else {
                     continue;
-                };
-                let fp = if fp.near {
-                    near_footprint(fp, &c, radius, intr)
-                } else {
-                    fp
                 };
                 // The box's nearest depth (positive unless the sphere
                 // reaches the camera's plane).
