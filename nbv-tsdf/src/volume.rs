@@ -109,13 +109,6 @@ impl Block {
     pub(crate) fn is_observed(&self, i: usize) -> bool {
         self.weight[i] > 0
     }
-
-    /// KinFu state of voxel `i`.
-    #[inline]
-    #[cfg_attr(not(test), allow(dead_code))] // the queries test the fields directly
-    pub(crate) fn state(&self, i: usize) -> VoxelState {
-        self.get(i).state()
-    }
 }
 
 /// A TSDF volume with KinFu semantics over a box: a sparse set of dense
@@ -539,7 +532,7 @@ mod tests {
                     block.set(i, v);
                     assert_eq!(block.get(i), v);
                     assert!(block.is_observed(i));
-                    assert_eq!(block.state(i), v.state());
+                    assert_eq!(block.get(i).state(), v.state());
                 }
             }
             let ext = [
