@@ -386,19 +386,7 @@ impl TsdfVolume {
                 // stays in it).
                 if let Some(&k) = field.get(bl) {
                     if k >= 2 {
-                        let r = k as i32 - 1;
-                        let side = BLOCK_SIDE as i32;
-                        // (Written out: `[0, 1, 2].map` is not inlined.)
-                        let lo = [
-                            ((b[0] - r) * side).max(0),
-                            ((b[1] - r) * side).max(0),
-                            ((b[2] - r) * side).max(0),
-                        ];
-                        let hi = [
-                            ((b[0] + r + 1) * side).min(dims[0]),
-                            ((b[1] + r + 1) * side).min(dims[1]),
-                            ((b[2] + r + 1) * side).min(dims[2]),
-                        ];
+                        let (lo, hi) = crate::distance::empty_cube(b, k, dims);
                         let (texit, ax) = box_exit(lo, hi);
                         let until = skip_to(HAS_UNKNOWN, t, texit);
                         if until > t {

@@ -11,11 +11,33 @@
 //! run on rayon's threads, and a parallel computation there could steal a
 //! cast that waits for the same field.
 
-use crate::volume::{TsdfVolume, HAS_OCCUPIED};
+use crate::volume::{TsdfVolume, BLOCK_SIDE, HAS_OCCUPIED};
 
 /// The largest distance stored, blocks (15 blocks: 1.3 m at the default
 /// voxel size).
 pub(crate) const DF_CAP: u8 = 15;
+
+/// The voxels `lo..hi` (clamped to a grid of `dims` voxels) of the cube of
+/// blocks around block `b` whose field value `k >= 2` says it holds no
+/// occupied voxel: the blocks within `k - 1` of `b`. (Written out:
+/// `[0, 1, 2].map` compiles to a call of `try_map` in the casts' loops.)
+#[inline(always)]
+pub(crate) fn empty_cube(b: [i32; 3], k: u8, dims: [i32; 3]) -> ([i32; 3], [i32; 3]) {
+    let r = k as i32 - 1;
+    let side = BLOCK_SIDE as i32;
+    (
+        [
+            ((b[0] - r) * side).max(0),
+            ((b[1] - r) * side).max(0),
+            ((b[2] - r) * side).max(0),
+        ],
+        [
+            ((b[0] + r + 1) * side).min(dims[0]),
+            ((b[1] + r + 1) * side).min(dims[1]),
+            ((b[2] + r + 1) * side).min(dims[2]),
+        ],
+    )
+}
 
 impl TsdfVolume {
     /// The distance field (see the module docs), computed when first needed.

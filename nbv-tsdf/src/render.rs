@@ -484,10 +484,7 @@ impl TsdfVolume {
                     if k >= 2 {
                         // The cube of blocks around this one holds no
                         // occupied voxel: across it.
-                        let r = k as i32 - 1;
-                        let side = BLOCK_SIDE as i32;
-                        let lo = per_axis(|a| ((b[a] - r) * side).max(0));
-                        let hi = per_axis(|a| ((b[a] + r + 1) * side).min(dims[a]));
+                        let (lo, hi) = crate::distance::empty_cube(b, k, dims);
                         let texit = ray.box_exit(lo, hi);
                         if !(texit <= tmax && texit < t_out) {
                             return None;
