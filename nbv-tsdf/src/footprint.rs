@@ -1,5 +1,5 @@
-//! The image footprint of a block's bounding sphere: the block culling of
-//! integration and the range map of depth rendering.
+//! The image footprint of a block's bounding sphere or box: the block
+//! culling of integration and the range map of depth rendering.
 
 use nbv_core::nalgebra::Vector3;
 use nbv_core::CameraIntrinsics;
@@ -29,27 +29,42 @@ pub(crate) fn sphere_footprint(
     radius: f64,
     k: &CameraIntrinsics,
 ) -> Option<Footprint> {
-    let (zmin, zmax) = (c.z - radius, c.z + radius);
+    box_footprint(c, &Vector3::repeat(radius), k)
+}
+
+/// The footprint of the camera-frame axis-aligned box centred at `c` with
+/// half-extents `half` (metres, optical frame); `None` when it lies wholly
+/// behind the camera. A world box of half-side `h` seen with camera
+/// rotation `R` fits in the camera-frame box of half-extents
+/// `h (|R_a0| + |R_a1| + |R_a2|)` along axis `a`, which is never larger
+/// than its bounding sphere's cube.
+#[inline]
+pub(crate) fn box_footprint(
+    c: &Vector3<f64>,
+    half: &Vector3<f64>,
+    k: &CameraIntrinsics,
+) -> Option<Footprint> {
+    let (zmin, zmax) = (c.z - half.z, c.z + half.z);
     if zmax <= 0.0 {
         return None;
     }
     if zmin <= 1e-3 {
-        // Along an image axis on which the sphere lies wholly on one side
-        // of the optical axis, its points in front of the camera project
+        // Along an image axis on which the box lies wholly on one side of
+        // the optical axis, its points in front of the camera project
         // beyond the bound that its extreme coordinate at its largest
-        // depth gives (`x / z >= (c.x - r) / zmax` when `c.x - r > 0`, and
-        // so on); otherwise that axis is the whole image.
-        let bounds = |x: f64, f: f64, cc: f64, n: usize| {
-            if f > 0.0 && x - radius > 0.0 {
-                (f * (x - radius) / zmax + cc, n as f64)
-            } else if f > 0.0 && x + radius < 0.0 {
-                (-1.0, f * (x + radius) / zmax + cc)
+        // depth gives (`x / z >= (c.x - h.x) / zmax` when `c.x - h.x > 0`,
+        // and so on); otherwise that axis is the whole image.
+        let bounds = |x: f64, r: f64, f: f64, cc: f64, n: usize| {
+            if f > 0.0 && x - r > 0.0 {
+                (f * (x - r) / zmax + cc, n as f64)
+            } else if f > 0.0 && x + r < 0.0 {
+                (-1.0, f * (x + r) / zmax + cc)
             } else {
                 (-1.0, n as f64)
             }
         };
-        let (u0, u1) = bounds(c.x, k.fx, k.cx, k.width);
-        let (v0, v1) = bounds(c.y, k.fy, k.cy, k.height);
+        let (u0, u1) = bounds(c.x, half.x, k.fx, k.cx, k.width);
+        let (v0, v1) = bounds(c.y, half.y, k.fy, k.cy, k.height);
         return Some(Footprint {
             u0,
             u1,
@@ -60,26 +75,26 @@ pub(crate) fn sphere_footprint(
             near: true,
         });
     }
-    // x / z over the sphere's box is extreme at its corners (z > 0).
-    let xs = [
-        (c.x - radius) / zmin,
-        (c.x - radius) / zmax,
-        (c.x + radius) / zmin,
-        (c.x + radius) / zmax,
-    ];
-    let ys = [
-        (c.y - radius) / zmin,
-        (c.y - radius) / zmax,
-        (c.y + radius) / zmin,
-        (c.y + radius) / zmax,
-    ];
-    let mn = |a: [f64; 4]| a.iter().copied().fold(f64::INFINITY, f64::min);
-    let mx = |a: [f64; 4]| a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // x / z over the box is extreme at its corners (z > 0).
+    let range = |x: f64, r: f64| {
+        let q = [
+            (x - r) / zmin,
+            (x - r) / zmax,
+            (x + r) / zmin,
+            (x + r) / zmax,
+        ];
+        (
+            q.iter().copied().fold(f64::INFINITY, f64::min),
+            q.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
+    let (x0, x1) = range(c.x, half.x);
+    let (y0, y1) = range(c.y, half.y);
     Some(Footprint {
-        u0: k.fx * mn(xs) + k.cx,
-        u1: k.fx * mx(xs) + k.cx,
-        v0: k.fy * mn(ys) + k.cy,
-        v1: k.fy * mx(ys) + k.cy,
+        u0: k.fx * x0 + k.cx,
+        u1: k.fx * x1 + k.cx,
+        v0: k.fy * y0 + k.cy,
+        v1: k.fy * y1 + k.cy,
         zmin,
         zmax,
         near: false,

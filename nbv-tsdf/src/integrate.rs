@@ -371,6 +371,7 @@ impl TsdfVolume {
                 self.index[b] = self.blocks.len() as u32;
                 self.blocks.push(Block::boxed());
                 self.block_coord.push(b as u32);
+                self.occupied_cells.push(0);
             }
         }
         scratch.slot_mark.clear();
@@ -405,7 +406,7 @@ impl TsdfVolume {
         let dims = self.dims;
         let marks = &scratch.slot_mark;
         let frees = &scratch.slot_free;
-        let results: Vec<(u32, (u8, u16), u32)> = self
+        let results: Vec<(u32, crate::volume::BlockSummary, u32)> = self
             .blocks
             .par_iter_mut()
             .enumerate()
@@ -442,9 +443,8 @@ impl TsdfVolume {
             })
             .collect();
         let mut updated = 0usize;
-        for &(b, (s, sub), n) in &results {
-            self.summary[b as usize] = s;
-            self.sub_summary[b as usize] = sub;
+        for &(b, sum, n) in &results {
+            self.set_summary(b as usize, sum);
             updated += n as usize;
         }
         let mut last_super = usize::MAX;
@@ -457,16 +457,17 @@ impl TsdfVolume {
                 if self.blocks[slot].weight.iter().any(|&w| w > 0) {
                     self.blocks.swap(keep, slot);
                     self.block_coord.swap(keep, slot);
+                    self.occupied_cells.swap(keep, slot);
                     self.index[b] = keep as u32;
                     keep += 1;
                 } else {
                     self.index[b] = NO_BLOCK;
-                    self.summary[b] = crate::volume::HAS_UNKNOWN;
-                    self.sub_summary[b] = crate::volume::SUB_ALL_UNKNOWN;
+                    self.set_summary(b, crate::volume::BlockSummary::UNKNOWN);
                 }
             }
             self.blocks.truncate(keep);
             self.block_coord.truncate(keep);
+            self.occupied_cells.truncate(keep);
         }
         // Super-block summaries of every touched block (ascending, so runs repeat).
         for &b in &scratch.touched {
@@ -1333,5 +1334,6 @@ mod tests {
             "the free-space path was taken for only {used} blocks"
         );
         assert!(fast == slow, "the two maps differ");
+        fast.check_summaries().unwrap();
     }
 }

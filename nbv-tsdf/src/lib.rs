@@ -35,7 +35,10 @@
 //! block holds unknown voxels and whether it holds occupied voxels (an
 //! unallocated block is all unknown), and a dense `u16` says the same of
 //! each of its eight 4^3-voxel sub-blocks. Unknown space therefore costs 7
-//! bytes per 512 voxels; observed space costs 3 bytes per voxel. A block is
+//! bytes per 512 voxels; observed space costs 3 bytes per voxel, and each
+//! allocated block 20 bytes of bookkeeping (its box pointer, its block
+//! coordinate and a `u64` mask of its 2^3-voxel cells that hold occupied
+//! voxels, the depth renderer's range-map grain). A block is
 //! a struct of arrays (512 `i16` TSDF values, then 512 `u8` weights: 1536
 //! bytes, no padding): the TSDF value is stored as an `i16` fraction of the
 //! truncation distance (a resolution of `truncation / 32767`, about 1
@@ -45,11 +48,11 @@
 //! arithmetic (fusion, marching, interpolation) is done in `f32`; [`Voxel`]
 //! is the by-value view of one voxel. The quantised value and the one-byte
 //! weight are why the paper's map (6 x 5 x 1.5 m at 1.1 cm, 34 M voxels)
-//! fits in 111 MB even when every block of it has been observed (a 4-byte
+//! fits in 112 MB even when every block of it has been observed (a 4-byte
 //! `i16` + `u16` layout needed 147 MB, 8-byte `f32` pairs would need
-//! 290 MB), and the apartment (10 x 10 x 2.5 m, 188 M voxels) in 197 MB
-//! when a third of its blocks have been observed (measured with
-//! [`TsdfVolume::memory_bytes`]).
+//! 290 MB), and the apartment (10 x 10 x 2.5 m, 188 M voxels) in 205 MB
+//! when 34.5 % of its blocks have been observed (measured with
+//! [`TsdfVolume::memory_bytes`]; both are tests).
 //!
 //! The summary arrays are what `cast` reads first: a ray skips a whole
 //! super-block (35 cm at the default voxel size), block (8.8 cm) or

@@ -1,10 +1,14 @@
 //! Depth rendering of the fused surface (KinFu's ray caster).
 //!
-//! [`TsdfVolume::render_depth`] first projects the 4^3-voxel sub-blocks
-//! that hold occupied voxels onto 8 x 8 pixel tiles (a range map, as in
-//! Open3D): each tile keeps the nearest camera z-depth of the boxes of the
-//! sub-blocks whose bounding spheres may cover it. No occupied voxel that a
-//! ray of the tile meets lies before that depth, so each ray starts there.
+//! [`TsdfVolume::render_depth`] first projects the 2^3-voxel cells that
+//! hold occupied voxels (the per-block masks that integration keeps, see
+//! `TsdfVolume::occupied_cells`) onto 2 x 2 pixel tiles: a range map, as
+//! in Open3D, at a finer grain than Open3D's 8 x 8 blocks. Each tile keeps
+//! the nearest camera z-depth of the camera-frame boxes of the cells whose
+//! image footprints cover it. No occupied voxel that a ray of the tile
+//! meets lies before that depth, so each ray starts there: on the paper
+//! scene the start lies about 4 voxels before the surface (19 with 4^3
+//! sub-blocks on 8 x 8 tiles, which made rendering 25 % slower).
 //!
 //! The ray is then marched with a traversal of its own that stops at the
 //! first occupied voxel only: Amanatides-Woo steps in grid units (`f32`)
@@ -25,15 +29,20 @@
 //! checked to be `>= 0` first, so truncation is the floor) and read the
 //! eight voxels from one block when they share it.
 
-use crate::volume::{
-    voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, HAS_OCCUPIED, NO_BLOCK,
-};
+use crate::volume::{voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, NO_BLOCK};
 use nbv_core::nalgebra::{Isometry3, Point3, Vector3};
 use nbv_core::{CameraIntrinsics, DepthImage, Ray};
 use rayon::prelude::*;
 
 /// Side of the range map's pixel tiles.
-const RANGE_TILE: usize = 8;
+const RANGE_TILE: usize = 2;
+
+/// Blocks per task of the range map (each task fills a map of its own).
+const RANGE_MAP_CHUNK: usize = 4096;
+
+/// Voxels along the edge of a range-map cell (see
+/// `TsdfVolume::occupied_cells`).
+const CELL_SIDE: usize = 2;
 
 /// Voxels along a sub-block's edge, and its log2.
 const SUB_SIDE: i32 = 4;
@@ -196,11 +205,11 @@ impl TsdfVolume {
     /// seen from camera pose `pose` (`W_T_C`, optical frame) with intrinsics
     /// `intr`, up to `intr.max_range`. Parallel over rows; thread-safe.
     ///
-    /// Like Open3D's range map, the sub-blocks holding occupied voxels are
-    /// first projected onto 8 x 8 pixel tiles; each ray starts at the
-    /// nearest z-depth of its tile's sub-blocks, since no occupied voxel
-    /// lies before it, and marches to its first occupied voxel (see the
-    /// module docs). The image is the one a march from the camera gives
+    /// Like Open3D's range map, the 2^3-voxel cells holding occupied voxels
+    /// are first projected onto 2 x 2 pixel tiles; each ray starts at the
+    /// nearest z-depth of its tile's cells, since no occupied voxel lies
+    /// before it, and marches to its first occupied voxel (see the module
+    /// docs). The image is the one a march from the camera gives
     /// (tested against [`TsdfVolume::surface_along`]).
     pub fn render_depth(&self, pose: &Isometry3<f64>, intr: &CameraIntrinsics) -> DepthImage {
         let (w, h) = (intr.width, intr.height);
@@ -218,17 +227,24 @@ impl TsdfVolume {
         let inv_vs = 1.0 / self.cfg.voxel_size;
         // `pixel_ray`'s x per column (its y depends on the row only).
         let xs: Vec<f64> = (0..w).map(|u| intr.pixel_ray(u, 0).x).collect();
+        // The world direction of pixel (u, v) is `R (x_u, y_v, 1) / norm`,
+        // computed as `R_0 x_u + (R_1 y_v + R_2)` with the row's part once
+        // per row (3 % of the rendering time against rotating each
+        // direction by the quaternion).
+        let rot = pose.rotation.to_rotation_matrix();
+        let rm = rot.matrix();
         img.data.par_chunks_mut(w).enumerate().for_each(|(v, row)| {
             let tiles = &near[(v / RANGE_TILE) * tw..(v / RANGE_TILE + 1) * tw];
             let y = intr.pixel_ray(0, v).y;
+            let row_part = rm.column(1) * y + rm.column(2);
             for (u, out) in row.iter_mut().enumerate() {
                 let z0 = tiles[u / RANGE_TILE];
                 if z0 == f32::INFINITY || z0 as f64 > intr.max_range {
-                    continue; // no occupied sub-block projects here
+                    continue; // no occupied cell projects here
                 }
                 let dc = Vector3::new(xs[u], y, 1.0); // = intr.pixel_ray(u, v)
                 let norm = dc.norm();
-                let dir = pose.rotation * (dc / norm);
+                let dir = (rm.column(0) * xs[u] + row_part) * (1.0 / norm);
                 let ray = GridRay::new(origin, [dir.x as f32, dir.y as f32, dir.z as f32]);
                 let t0 = ((z0 as f64 * norm * inv_vs) as f32 - START_MARGIN).max(0.0);
                 if let Some(t) = self.surface_grid(&ray, t0, intr.max_range * norm) {
@@ -239,35 +255,35 @@ impl TsdfVolume {
         img
     }
 
-    /// Per 8 x 8 pixel tile, the nearest camera z-depth (metres) of the
-    /// boxes of the 4^3 sub-blocks that hold occupied voxels and whose
-    /// bounding spheres project onto it (0 where such a box reaches behind
-    /// the camera's plane), infinity where none projects.
+    /// Per [`RANGE_TILE`]-pixel square tile, the nearest camera z-depth
+    /// (metres) of the 2^3-voxel cells that hold occupied voxels and whose
+    /// boxes project onto it (0 where such a box reaches behind the
+    /// camera's plane), infinity where none projects. Parallel over blocks;
+    /// the per-thread maps are merged by `min`, so the map does not depend
+    /// on the number of threads.
     fn range_map(&self, pose: &Isometry3<f64>, intr: &CameraIntrinsics) -> Vec<f32> {
         let (w, h) = (intr.width, intr.height);
         let (tw, th) = (w.div_ceil(RANGE_TILE), h.div_ceil(RANGE_TILE));
-        let mut near = vec![f32::INFINITY; tw * th];
         let cam = pose.inverse();
         let rot = cam.rotation.to_rotation_matrix();
         let m = rot.matrix();
         let vs = self.cfg.voxel_size;
         let bsize = vs * BLOCK_SIDE as f64;
-        let ssize = vs * SUB_SIDE as f64;
-        let radius = 3f64.sqrt() * 0.5 * ssize;
-        // Half the z-extent of a sub-block's box in the camera frame.
-        let half_z = 0.5 * ssize * (m[(2, 0)].abs() + m[(2, 1)].abs() + m[(2, 2)].abs());
-        // Camera-frame offsets of the eight sub-block centres from their
-        // block's lower corner.
-        let offsets: [Vector3<f64>; 8] = std::array::from_fn(|bit| {
-            let s = |k: usize| (((bit >> k) & 1) as f64 + 0.5) * ssize;
+        let csize = vs * CELL_SIDE as f64;
+        // Half-extents of the camera-frame boxes around a cell and a block.
+        let l1 = Vector3::from_fn(|r, _| m[(r, 0)].abs() + m[(r, 1)].abs() + m[(r, 2)].abs());
+        let (chalf, bhalf) = (l1 * (0.5 * csize), l1 * (0.5 * bsize));
+        // Camera-frame offsets of the cell centres (bit `cell_bit`) and of
+        // the block centre from the block's lower corner.
+        let offsets: [Vector3<f64>; 64] = std::array::from_fn(|bit| {
+            let s = |k: usize| (((bit >> (2 * k)) & 3) as f64 + 0.5) * csize;
             rot * Vector3::new(s(0), s(1), s(2))
         });
-        for &b in &self.block_coord {
-            let b = b as usize;
-            if self.summary[b] & HAS_OCCUPIED == 0 {
-                continue;
+        let bcentre = rot * Vector3::repeat(0.5 * bsize);
+        let splat = |near: &mut Vec<f32>, b: usize, cells: u64| {
+            if cells == 0 {
+                return;
             }
-            let occ = self.sub_summary[b] >> 8;
             let bc = self.block_coords(b);
             let corner = Point3::from(
                 self.origin
@@ -278,30 +294,53 @@ impl TsdfVolume {
                     ),
             );
             let corner = (cam * corner).coords;
-            for (bit, off) in offsets.iter().enumerate() {
-                if occ & (1 << bit) == 0 {
-                    continue;
-                }
-                let c = corner + off;
-                let Some(fp) = crate::footprint::sphere_footprint(&c, radius, intr) else {
-                    continue;
-                };
-                // The box's nearest depth (positive unless the sphere
-                // reaches the camera's plane).
-                let zmin = c.z - half_z;
-                let z = if fp.near { zmin.max(0.0) } else { zmin } as f32;
-                // One pixel of margin.
-                let Some([ui0, ui1, vi0, vi1]) = fp.pixels(w, h, 1.0) else {
+            let block_fp = crate::footprint::box_footprint(&(corner + bcentre), &bhalf, intr);
+            if block_fp.and_then(|fp| fp.pixels(w, h, 1.0)).is_none() {
+                return; // the whole block is out of view
+            }
+            let mut cells = cells;
+            while cells != 0 {
+                let bit = cells.trailing_zeros() as usize;
+                cells &= cells - 1;
+                let c = corner + offsets[bit];
+                let Some(fp) = crate::footprint::box_footprint(&c, &chalf, intr) else {
                     continue;
                 };
+                // The box's nearest depth (positive unless it reaches the
+                // camera's plane).
+                let z = if fp.near { fp.zmin.max(0.0) } else { fp.zmin } as f32;
+                // `pixels` already rounds outwards by half a pixel; the
+                // tenth of a pixel more covers the rounding of the `f32`
+                // rays (far below a micrometre at the ranges of a room).
+                let Some([ui0, ui1, vi0, vi1]) = fp.pixels(w, h, 0.1) else {
+                    continue;
+                };
+                let (tx0, tx1) = (ui0 / RANGE_TILE, ui1 / RANGE_TILE);
                 for ty in vi0 / RANGE_TILE..=vi1 / RANGE_TILE {
-                    for t in &mut near[ty * tw + ui0 / RANGE_TILE..=ty * tw + ui1 / RANGE_TILE] {
+                    for t in &mut near[ty * tw + tx0..=ty * tw + tx1] {
                         *t = t.min(z);
                     }
                 }
             }
-        }
-        near
+        };
+        let min_merge = |mut a: Vec<f32>, b: Vec<f32>| {
+            for (x, y) in a.iter_mut().zip(&b) {
+                *x = x.min(*y);
+            }
+            a
+        };
+        self.block_coord
+            .par_chunks(RANGE_MAP_CHUNK)
+            .zip(self.occupied_cells.par_chunks(RANGE_MAP_CHUNK))
+            .map(|(blocks, cells)| {
+                let mut near = vec![f32::INFINITY; tw * th];
+                for (&b, &c) in blocks.iter().zip(cells) {
+                    splat(&mut near, b as usize, c);
+                }
+                near
+            })
+            .reduce_with(min_merge)
+            .unwrap_or_else(|| vec![f32::INFINITY; tw * th])
     }
 
     /// Distance along a unit ray to the first zero crossing of the fused
@@ -729,6 +768,7 @@ mod tests {
                 }
             }
         }
+        map.check_summaries().unwrap();
         let unit = |r: u64| (r % 2001) as f64 / 1000.0 - 1.0;
         let mut hits = 0;
         for n in 0..4000 {

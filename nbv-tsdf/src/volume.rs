@@ -143,6 +143,11 @@ pub struct TsdfVolume {
     pub(crate) blocks: Vec<Box<Block>>,
     /// Block coordinate (linear) of each slot.
     pub(crate) block_coord: Vec<u32>,
+    /// Per slot, bit [`cell_bit`]`(x, y, z)` set when the 2^3-voxel cell of
+    /// the block's voxel `(x, y, z)` holds an occupied voxel: the
+    /// granularity of the depth renderer's range map. Per slot, not per
+    /// block coordinate, so that unknown space costs nothing.
+    pub(crate) occupied_cells: Vec<u64>,
     /// The distance field of module `distance`, computed on the first cast
     /// after a change and cleared by every change.
     pub(crate) distance: std::sync::OnceLock<Vec<u8>>,
@@ -189,6 +194,7 @@ impl TsdfVolume {
         Ok(Self {
             super_summary: vec![HAS_UNKNOWN; sdims[0] * sdims[1] * sdims[2]],
             sub_summary: vec![SUB_ALL_UNKNOWN; n],
+            occupied_cells: Vec::new(),
             sdims,
             origin: cfg.bounds.min.coords,
             cfg,
@@ -232,6 +238,7 @@ impl TsdfVolume {
             + self.blocks.capacity() * std::mem::size_of::<Box<Block>>()
             + self.blocks.len() * std::mem::size_of::<Block>()
             + self.block_coord.capacity() * 4
+            + self.occupied_cells.capacity() * 8
     }
 
     /// Number of observed voxels (`w > 0`).
@@ -353,6 +360,7 @@ impl TsdfVolume {
             self.index[b] = self.blocks.len() as u32;
             self.blocks.push(Block::boxed());
             self.block_coord.push(b as u32);
+            self.occupied_cells.push(0);
         }
         let ext = self.block_extent(bc);
         let block = &mut self.blocks[self.index[b] as usize];
@@ -360,10 +368,60 @@ impl TsdfVolume {
             voxel_linear(i & BLOCK_MASK, j & BLOCK_MASK, k & BLOCK_MASK),
             v,
         );
-        (self.summary[b], self.sub_summary[b]) = summarize(block, ext);
+        let sum = summarize(block, ext);
+        self.set_summary(b, sum);
         self.distance = std::sync::OnceLock::new();
         self.update_super(bc);
         true
+    }
+
+    /// Stores the summaries of block `b` (linear block coordinate; the
+    /// cell mask only when the block is allocated).
+    #[inline]
+    pub(crate) fn set_summary(&mut self, b: usize, s: BlockSummary) {
+        self.summary[b] = s.flags;
+        self.sub_summary[b] = s.sub;
+        if let Some(c) = self.occupied_cells.get_mut(self.index[b] as usize) {
+            *c = s.cells;
+        }
+    }
+
+    /// Checks every summary against the voxels (tests): the per-coordinate
+    /// summaries of allocated blocks are what [`summarize`] finds, those of
+    /// unallocated ones all unknown, and the slot arrays line up.
+    #[cfg(test)]
+    pub(crate) fn check_summaries(&self) -> Result<(), String> {
+        let slots = self.blocks.len();
+        if self.block_coord.len() != slots || self.occupied_cells.len() != slots {
+            return Err(format!(
+                "{slots} blocks, {} coordinates, {} cell masks",
+                self.block_coord.len(),
+                self.occupied_cells.len()
+            ));
+        }
+        for b in 0..self.index.len() {
+            let slot = self.index[b];
+            let got = BlockSummary {
+                flags: self.summary[b],
+                sub: self.sub_summary[b],
+                cells: self.occupied_cells.get(slot as usize).copied().unwrap_or(0),
+            };
+            let want = if slot == NO_BLOCK {
+                BlockSummary::UNKNOWN
+            } else {
+                if self.block_coord[slot as usize] as usize != b {
+                    return Err(format!("slot {slot} of block {b} names another block"));
+                }
+                summarize(
+                    &self.blocks[slot as usize],
+                    self.block_extent(self.block_coords(b)),
+                )
+            };
+            if got != want {
+                return Err(format!("block {b}: stored {got:?}, voxels give {want:?}"));
+            }
+        }
+        Ok(())
     }
 
     /// Recomputes the super-block summary that contains block `bc`.
@@ -417,6 +475,7 @@ impl PartialEq for TsdfVolume {
             && self.summary == other.summary
             && self.super_summary == other.super_summary
             && self.sub_summary == other.sub_summary
+            && self.occupied_cells == other.occupied_cells
             && self.block_coord == other.block_coord
             && self.blocks == other.blocks
     }
@@ -434,34 +493,72 @@ pub(crate) fn voxel_linear(x: usize, y: usize, z: usize) -> usize {
 /// The sub-block summary of an unallocated block.
 pub(crate) const SUB_ALL_UNKNOWN: u16 = 0x00ff;
 
-/// Summary bits of a block whose in-grid part is `ext` voxels per axis, and
-/// of its sub-blocks (see [`TsdfVolume::sub_summary`]).
-pub(crate) fn summarize(block: &Block, ext: [usize; 3]) -> (u8, u16) {
+/// What [`summarize`] finds in a block: its summary bits, its sub-block
+/// summary and its occupied-cell mask (see [`TsdfVolume::summary`],
+/// [`TsdfVolume::sub_summary`] and [`TsdfVolume::occupied_cells`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct BlockSummary {
+    pub flags: u8,
+    pub sub: u16,
+    pub cells: u64,
+}
+
+impl BlockSummary {
+    /// The summary of an unallocated block (all unknown).
+    pub const UNKNOWN: BlockSummary = BlockSummary {
+        flags: HAS_UNKNOWN,
+        sub: SUB_ALL_UNKNOWN,
+        cells: 0,
+    };
+}
+
+/// Bit of the 2^3-voxel cell holding voxel `(x, y, z)` of a block in
+/// [`TsdfVolume::occupied_cells`].
+#[inline]
+pub(crate) fn cell_bit(x: usize, y: usize, z: usize) -> u32 {
+    ((z >> 1) * 16 + (y >> 1) * 4 + (x >> 1)) as u32
+}
+
+/// The summaries of a block whose in-grid part is `ext` voxels per axis.
+pub(crate) fn summarize(block: &Block, ext: [usize; 3]) -> BlockSummary {
     let mut sub = 0u16;
+    let mut cells = 0u64;
     for z in 0..ext[2] {
         for y in 0..ext[1] {
             let start = voxel_linear(0, y, z);
             let row = start..start + ext[0];
             let base = (z >> 2) * 4 + (y >> 2) * 2;
+            let cbase = cell_bit(0, y, z);
             let voxels = block.weight[row.clone()].iter().zip(&block.tsdf[row]);
+            // Occupied voxels of the row, bit x.
+            let mut occ = 0u32;
             for (x, (&w, &f)) in voxels.enumerate() {
                 let bit = 1u16 << (base + (x >> 2));
                 if w == 0 {
                     sub |= bit;
                 } else if f < 0 {
-                    sub |= bit << 8;
+                    occ |= 1 << x;
                 }
             }
+            // Voxel pairs to cells, voxel quadruples to sub-blocks.
+            let pairs = (occ | occ >> 1) & 0x55;
+            let quads = (pairs | pairs >> 2) & 0x11;
+            sub |= (((quads & 1) | ((quads >> 4) & 1) << 1) as u16) << (base + 8);
+            let mut c = 0u64;
+            for x in 0..4 {
+                c |= (((pairs >> (2 * x)) & 1) as u64) << x;
+            }
+            cells |= c << cbase;
         }
     }
-    let mut s = 0u8;
+    let mut flags = 0u8;
     if sub & 0x00ff != 0 {
-        s |= HAS_UNKNOWN;
+        flags |= HAS_UNKNOWN;
     }
     if sub & 0xff00 != 0 {
-        s |= HAS_OCCUPIED;
+        flags |= HAS_OCCUPIED;
     }
-    (s, sub)
+    BlockSummary { flags, sub, cells }
 }
 
 impl VolumeMap for TsdfVolume {
@@ -541,8 +638,8 @@ mod tests {
                 1 + (next() % 8) as usize,
             ];
             let ext = if case % 2 == 0 { [8, 8, 8] } else { ext };
-            let (s, sub) = summarize(&block, ext);
-            let (mut want_s, mut want_sub) = (0u8, 0u16);
+            let got = summarize(&block, ext);
+            let (mut want_s, mut want_sub, mut want_cells) = (0u8, 0u16, 0u64);
             for z in 0..ext[2] {
                 for y in 0..ext[1] {
                     for x in 0..ext[0] {
@@ -554,14 +651,20 @@ mod tests {
                         } else if v.tsdf < 0 {
                             want_s |= HAS_OCCUPIED;
                             want_sub |= 1 << (8 + bit);
+                            want_cells |= 1 << ((z / 2) * 16 + (y / 2) * 4 + x / 2);
                         }
                     }
                 }
             }
-            assert_eq!((s, sub), (want_s, want_sub), "case {case}, ext {ext:?}");
+            let want = BlockSummary {
+                flags: want_s,
+                sub: want_sub,
+                cells: want_cells,
+            };
+            assert_eq!(got, want, "case {case}, ext {ext:?}");
         }
         let all_unknown = summarize(&Block::EMPTY, [8, 8, 8]);
         assert_eq!(std::mem::size_of::<Block>(), 3 * BLOCK_VOXELS);
-        assert_eq!(all_unknown, (HAS_UNKNOWN, SUB_ALL_UNKNOWN));
+        assert_eq!(all_unknown, BlockSummary::UNKNOWN);
     }
 }

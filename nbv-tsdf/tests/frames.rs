@@ -274,6 +274,48 @@ fn paper_map_fits_the_memory_budget() {
     );
 }
 
+#[test]
+fn apartment_a_third_observed_fits_in_a_gigabyte() {
+    // 10 x 10 x 2.5 m at 1.1 cm, the lowest third of its blocks observed.
+    let b = Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(10.0, 10.0, 2.5)).unwrap();
+    let mut map = TsdfVolume::new(TsdfConfig::with_bounds(b, 0.011, 3.0)).unwrap();
+    let empty = map.memory_bytes();
+    assert!(
+        empty < 4 << 20,
+        "an unobserved apartment costs {empty} bytes"
+    );
+    let d = map.dims();
+    let layers = d[2].div_ceil(8).div_ceil(3);
+    for k in (0..layers * 8).step_by(8) {
+        for j in (0..d[1]).step_by(8) {
+            for i in (0..d[0]).step_by(8) {
+                map.set_voxel(
+                    i,
+                    j,
+                    k,
+                    nbv_tsdf::Voxel {
+                        tsdf: 100,
+                        weight: 1,
+                    },
+                );
+            }
+        }
+    }
+    let bdims = [d[0].div_ceil(8), d[1].div_ceil(8), d[2].div_ceil(8)];
+    let all = bdims[0] * bdims[1] * bdims[2];
+    assert!(
+        3 * map.allocated_blocks() >= all,
+        "{} of {all} blocks",
+        map.allocated_blocks()
+    );
+    let cost = map.memory_bytes();
+    println!(
+        "an apartment with {} of {all} blocks observed costs {cost} bytes",
+        map.allocated_blocks()
+    );
+    assert!(cost < 1_000_000_000, "{cost} bytes");
+}
+
 /// `render_depth` starts each ray at its tile's range-map depth; the image
 /// is the one of marching every ray from the camera (`surface_along`), also
 /// from poses inside the scene and with blocks behind the camera.
@@ -294,13 +336,17 @@ fn range_map_rendering_equals_marching_from_the_camera() {
     for (i, pose) in views.iter().enumerate() {
         let img = map.render_depth(pose, &k);
         let o = Point3::from(pose.translation.vector);
+        // The renderer's direction arithmetic: R (x, y, 1) / norm as
+        // R_0 x + (R_1 y + R_2).
+        let r = pose.rotation.to_rotation_matrix();
+        let r = r.matrix();
         for v in 0..k.height {
             for u in 0..k.width {
                 let dc = k.pixel_ray(u, v);
                 let n = dc.norm();
                 let ray = nbv_core::Ray {
                     origin: o,
-                    dir: pose.rotation * (dc / n),
+                    dir: (r.column(0) * dc.x + (r.column(1) * dc.y + r.column(2))) * (1.0 / n),
                 };
                 let want = map
                     .surface_along(&ray, k.max_range * n)
