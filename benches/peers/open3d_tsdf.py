@@ -6,9 +6,11 @@ Generates (or reuses) a TUM-layout sequence of an analytic room (640 x 480,
 runs the Rust `fuse` example on it (near-surface band, then full carving,
 with --render) and Open3D's VoxelBlockGrid at the same voxel size and
 truncation, and prints both times, the ratios against the issue's targets,
-and the Chamfer distance between the two meshes.
+and the Chamfer distance between the two meshes. Each side runs
+`--repeat` times (default 3), interleaved, and each side's best run is
+compared; every run's numbers are printed too.
 
-Usage: open3d_tsdf.py --data DIR --fuse PATH_TO_FUSE_BINARY [--frames N]
+Usage: open3d_tsdf.py --data DIR --fuse PATH_TO_FUSE_BINARY [--frames N] [--repeat R]
 """
 import argparse
 import json
@@ -195,6 +197,8 @@ def main():
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--voxel-size", type=float, default=0.011)
     ap.add_argument("--trunc-voxels", type=float, default=3.0)
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="runs of each side, interleaved; each side's best run is compared")
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     if not os.path.exists(os.path.join(a.data, "depth.txt")):
@@ -211,31 +215,51 @@ def main():
     # so each mesh has floor the other lacks.
     vs = a.voxel_size
     bounds = [(np.round(b / vs) - 0.5) * vs for b in BOUNDS[:3]] + BOUNDS[3:]
+    # Each side runs `--repeat` times, the two interleaved, and each metric
+    # is each side's best run (the lowest per-run median): on a small
+    # shared machine other processes slow single runs of either side by up
+    # to 2x, and the best run is the one least disturbed.
+    runs = {"band": [], "full": [], "render": [], "o3_int": [], "o3_ray": [], "mesh": [], "o3_mesh": []}
     rust = {}
+    o3_mesh = None
+    for r in range(max(1, a.repeat)):
+        for mode in ["band", "full"]:
+            od = os.path.join(out, f"rust_{mode}")
+            cmd = [a.fuse, a.data, "--voxel-size", str(a.voxel_size), "--trunc", str(a.trunc_voxels),
+                   "--out", od, "--bounds=" + ",".join(f"{b:.9f}" for b in bounds), "--min-range", str(MIN_R),
+                   "--max-range", str(MAX_R), "--render"]
+            if mode == "band":
+                cmd.append("--band")
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            rust[mode] = json.load(open(os.path.join(od, "summary.json")))
+            runs[mode].append(rust[mode]["ms_per_frame_median"])
+        runs["render"].append(rust["full"]["ms_per_render_median"])
+        runs["mesh"].append(rust["full"]["ms_mesh"])
+        o3_int, o3_ray, o3_mesh, o3_mesh_ms = run_open3d(seq, a.voxel_size, a.trunc_voxels)
+        runs["o3_int"].append(o3_int)
+        runs["o3_ray"].append(o3_ray)
+        runs["o3_mesh"].append(o3_mesh_ms)
     for mode in ["band", "full"]:
         od = os.path.join(out, f"rust_{mode}")
-        cmd = [a.fuse, a.data, "--voxel-size", str(a.voxel_size), "--trunc", str(a.trunc_voxels),
-               "--out", od, "--bounds=" + ",".join(f"{b:.9f}" for b in bounds), "--min-range", str(MIN_R),
-               "--max-range", str(MAX_R), "--render"]
-        if mode == "band":
-            cmd.append("--band")
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-        rust[mode] = json.load(open(os.path.join(od, "summary.json")))
         rust[mode]["mesh"] = o3d.io.read_triangle_mesh(os.path.join(od, "mesh.ply"))
-    o3_int, o3_ray, o3_mesh, o3_mesh_ms = run_open3d(seq, a.voxel_size, a.trunc_voxels)
     os.makedirs(out, exist_ok=True)
     o3d.io.write_triangle_mesh(os.path.join(out, "open3d_mesh.ply"), o3_mesh)
     rb, rf = rust["band"], rust["full"]
+    best = {k: min(v) for k, v in runs.items()}
+    fmt = lambda v: ", ".join(f"{x:.2f}" for x in v)
     print(f"\nframes: {len(seq)} at {W}x{H}, voxel {a.voxel_size} m, truncation {a.trunc_voxels} voxels, "
-          f"threads: open3d {o3d.core.cuda.device_count() and 'cuda' or 'cpu'}, rust {rb['threads']}")
+          f"threads: open3d {o3d.core.cuda.device_count() and 'cuda' or 'cpu'}, rust {rb['threads']}; "
+          f"{len(runs['band'])} runs of each side, best run compared")
     print(f"{'':38}{'nbv-tsdf':>12}{'Open3D':>12}{'ratio':>9}  target")
-    ratio = o3_int / rb["ms_per_frame_median"]
-    print(f"{'integrate, near-surface band (ms)':38}{rb['ms_per_frame_median']:12.2f}{o3_int:12.2f}{ratio:8.2f}x  >= 2x faster: {'met' if ratio >= 2 else 'MISSED'}")
-    r2 = rf["ms_per_frame_median"] / o3_int
-    print(f"{'integrate, full carving (ms)':38}{rf['ms_per_frame_median']:12.2f}{o3_int:12.2f}{r2:8.2f}x  <= 3x Open3D band: {'met' if r2 <= 3 else 'MISSED'}")
-    r3 = o3_ray / rf["ms_per_render_median"]
-    print(f"{'render depth 640x480 (ms)':38}{rf['ms_per_render_median']:12.2f}{o3_ray:12.2f}{r3:8.2f}x  >= 2x faster: {'met' if r3 >= 2 else 'MISSED'}")
-    print(f"{'mesh extraction (ms)':38}{rf['ms_mesh']:12.2f}{o3_mesh_ms:12.2f}")
+    ratio = best["o3_int"] / best["band"]
+    print(f"{'integrate, near-surface band (ms)':38}{best['band']:12.2f}{best['o3_int']:12.2f}{ratio:8.2f}x  >= 2x faster: {'met' if ratio >= 2 else 'MISSED'}")
+    r2 = best["full"] / best["o3_int"]
+    print(f"{'integrate, full carving (ms)':38}{best['full']:12.2f}{best['o3_int']:12.2f}{r2:8.2f}x  <= 3x Open3D band: {'met' if r2 <= 3 else 'MISSED'}")
+    r3 = best["o3_ray"] / best["render"]
+    print(f"{'render depth 640x480 (ms)':38}{best['render']:12.2f}{best['o3_ray']:12.2f}{r3:8.2f}x  >= 2x faster: {'met' if r3 >= 2 else 'MISSED'}")
+    print(f"{'mesh extraction (ms)':38}{best['mesh']:12.2f}{best['o3_mesh']:12.2f}")
+    print(f"every run (ms): band {fmt(runs['band'])} | full {fmt(runs['full'])} | Open3D integrate {fmt(runs['o3_int'])}")
+    print(f"               render {fmt(runs['render'])} | Open3D ray_cast {fmt(runs['o3_ray'])}")
     for mode in ["band", "full"]:
         c = chamfer(rust[mode]["mesh"], o3_mesh)
         cm = 0.5 * (c[0] + c[1])

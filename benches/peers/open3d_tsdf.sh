@@ -3,10 +3,13 @@
 # virtual environment, installs Open3D, builds the `fuse` example, generates
 # an analytic 640x480 sequence in TUM layout and prints both times, the
 # ratios against issue 3's targets, and the Chamfer distance of the meshes.
-# Usage: benches/peers/open3d_tsdf.sh [FRAMES]   (run from the repo root)
+# Each side runs REPEAT times (default 3), interleaved; the best runs are
+# compared and every run is printed.
+# Usage: benches/peers/open3d_tsdf.sh [FRAMES] [REPEAT]   (run from the repo root)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 FRAMES="${1:-20}"
+REPEAT="${2:-3}"
 VENV="${OPEN3D_VENV:-target/peers/open3d-venv}"
 DATA="${OPEN3D_DATA:-target/peers/tsdf-room}"
 if ! python3 -c 'import venv' 2>/dev/null; then
@@ -23,4 +26,4 @@ fi
 "$VENV/bin/python" -c 'import open3d' 2>/dev/null || "$VENV/bin/pip" install -q open3d-cpu==0.20.0 numpy
 cargo build --release --example fuse
 TARGET="${CARGO_TARGET_DIR:-target}"
-"$VENV/bin/python" benches/peers/open3d_tsdf.py --data "$DATA" --frames "$FRAMES" --fuse "$TARGET/release/examples/fuse"
+"$VENV/bin/python" benches/peers/open3d_tsdf.py --data "$DATA" --frames "$FRAMES" --repeat "$REPEAT" --fuse "$TARGET/release/examples/fuse"
