@@ -244,28 +244,31 @@ fn bad_configurations_are_errors() {
     assert!(e.to_string().contains("too large"), "{e}");
 }
 
+/// Observes one voxel in every block of the lowest `layers` block layers
+/// (allocating them all).
+fn observe_block_layers(map: &mut TsdfVolume, layers: usize) {
+    let d = map.dims();
+    for k in (0..(layers * 8).min(d[2])).step_by(8) {
+        for j in (0..d[1]).step_by(8) {
+            for i in (0..d[0]).step_by(8) {
+                let v = nbv_tsdf::Voxel {
+                    tsdf: 100,
+                    weight: 1,
+                };
+                assert!(map.set_voxel(i, j, k, v));
+            }
+        }
+    }
+}
+
 #[test]
 fn paper_map_fits_the_memory_budget() {
     // 6 x 5 x 1.5 m at 1.1 cm, every block observed (the worst case).
     let mut map = TsdfVolume::new(TsdfConfig::default()).unwrap();
     let empty = map.memory_bytes();
     assert!(empty < 1 << 20, "an unobserved map costs {empty} bytes");
-    let d = map.dims();
-    for k in (0..d[2]).step_by(8) {
-        for j in (0..d[1]).step_by(8) {
-            for i in (0..d[0]).step_by(8) {
-                map.set_voxel(
-                    i,
-                    j,
-                    k,
-                    nbv_tsdf::Voxel {
-                        tsdf: 100,
-                        weight: 1,
-                    },
-                );
-            }
-        }
-    }
+    let layers = map.dims()[2].div_ceil(8);
+    observe_block_layers(&mut map, layers);
     let full = map.memory_bytes();
     println!("a fully observed paper map costs {full} bytes");
     assert!(
@@ -286,21 +289,7 @@ fn apartment_a_third_observed_fits_in_a_gigabyte() {
     );
     let d = map.dims();
     let layers = d[2].div_ceil(8).div_ceil(3);
-    for k in (0..layers * 8).step_by(8) {
-        for j in (0..d[1]).step_by(8) {
-            for i in (0..d[0]).step_by(8) {
-                map.set_voxel(
-                    i,
-                    j,
-                    k,
-                    nbv_tsdf::Voxel {
-                        tsdf: 100,
-                        weight: 1,
-                    },
-                );
-            }
-        }
-    }
+    observe_block_layers(&mut map, layers);
     let bdims = [d[0].div_ceil(8), d[1].div_ceil(8), d[2].div_ceil(8)];
     let all = bdims[0] * bdims[1] * bdims[2];
     assert!(
