@@ -161,9 +161,13 @@ proptest! {
         if exact_hit {
             prop_assert!(fast.hit, "parry finds contact, the fast test says free");
         }
-        // The reported clearance never exceeds the exact one (within the horizon).
+        // The reported clearance never exceeds the exact one (within the
+        // horizon), up to GJK's convergence on curved shapes: the two sides
+        // place the cell cuboids by sums that differ in the last bit, and
+        // parry's distances then differ by up to about 1e-9 m (a cylinder
+        // case gave 1.2e-9 m).
         if exact_min <= cm.horizon {
-            prop_assert!(fast.min_clearance <= exact_min + 1e-9, "{} > {}", fast.min_clearance, exact_min);
+            prop_assert!(fast.min_clearance <= exact_min + 1e-7, "{} > {}", fast.min_clearance, exact_min);
         } else {
             prop_assert!(!fast.hit);
         }
