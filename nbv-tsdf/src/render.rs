@@ -6,9 +6,10 @@
 //! in Open3D, at a finer grain than Open3D's 8 x 8 blocks. Each tile keeps
 //! the nearest camera z-depth of the camera-frame boxes of the cells whose
 //! image footprints cover it. No occupied voxel that a ray of the tile
-//! meets lies before that depth, so each ray starts there: on the paper
-//! scene the start lies about 4 voxels before the surface (19 with 4^3
-//! sub-blocks on 8 x 8 tiles, which made rendering 25 % slower).
+//! meets lies before that depth, so each ray starts there: on the Open3D
+//! peer's scene a ray starts about 4 voxels before its surface (19 with
+//! 4^3 sub-blocks on 8 x 8 tiles, and a 640 x 480 image took 25 to 28 ms
+//! instead of 19 to 21 ms).
 //!
 //! The ray is then marched with a traversal of its own that stops at the
 //! first occupied voxel only: Amanatides-Woo steps in grid units (`f32`)
@@ -258,9 +259,9 @@ impl TsdfVolume {
     /// Per [`RANGE_TILE`]-pixel square tile, the nearest camera z-depth
     /// (metres) of the 2^3-voxel cells that hold occupied voxels and whose
     /// boxes project onto it (0 where such a box reaches behind the
-    /// camera's plane), infinity where none projects. Parallel over blocks;
-    /// the per-thread maps are merged by `min`, so the map does not depend
-    /// on the number of threads.
+    /// camera's plane), infinity where none projects. Parallel over chunks
+    /// of blocks; the chunks' maps are merged by `min`, so the map does not
+    /// depend on the number of threads.
     fn range_map(&self, pose: &Isometry3<f64>, intr: &CameraIntrinsics) -> Vec<f32> {
         let (w, h) = (intr.width, intr.height);
         let (tw, th) = (w.div_ceil(RANGE_TILE), h.div_ceil(RANGE_TILE));
@@ -311,7 +312,8 @@ impl TsdfVolume {
                 let z = if fp.near { fp.zmin.max(0.0) } else { fp.zmin } as f32;
                 // `pixels` already rounds outwards by half a pixel; the
                 // tenth of a pixel more covers the rounding of the `f32`
-                // rays (far below a micrometre at the ranges of a room).
+                // rays (about a micrometre; a tenth of a pixel is 0.35 mm at
+                // 2 m).
                 let Some([ui0, ui1, vi0, vi1]) = fp.pixels(w, h, 0.1) else {
                     continue;
                 };

@@ -226,8 +226,8 @@ impl TsdfVolume {
 
     /// Bytes used by the volume: the block index and summaries, the
     /// distance field when computed, the allocated blocks (1536 bytes each)
-    /// and their bookkeeping (box pointers, block coordinates). Not counted:
-    /// the integration scratch and the allocator's overhead.
+    /// and their bookkeeping (box pointers, block coordinates, cell masks).
+    /// Not counted: the integration scratch and the allocator's overhead.
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Self>()
             + self.index.capacity() * 4
