@@ -121,7 +121,7 @@ impl TsdfVolume {
             None
         };
         let (min_r, max_r) = (intr.min_range as f32, intr.max_range as f32);
-        scratch.depth.clear();
+        // Every pixel is written below: resized, not cleared.
         scratch.depth.resize(w * h, 0.0);
         // Per row: valid pixels and the deepest effective depth.
         let (valid, far) = scratch
@@ -129,25 +129,30 @@ impl TsdfVolume {
             .par_chunks_mut(w)
             .zip(frame.image.data.par_chunks(w))
             .map(|(out, row)| {
-                let (mut n, mut far) = (0usize, 0.0f32);
                 let no_return = carve.unwrap_or(0.0);
-                for (o, &d) in out.iter_mut().zip(row) {
-                    // Selects, not branches.
-                    let ret = d.abs() < f32::INFINITY && d > 0.0 && d <= max_r;
-                    let ok = ret & (d >= min_r);
-                    *o = if ret {
-                        if ok {
-                            d
-                        } else {
-                            0.0
-                        }
-                    } else {
-                        no_return
-                    };
-                    n += ok as usize;
-                    far = far.max(o.abs());
+                // Selects, not branches, on eight lanes of accumulators so
+                // that the loop vectorises (the effective depth is never
+                // NaN, so the lanes' maxima are the row's).
+                let mut n = [0u32; 8];
+                let mut far = [0f32; 8];
+                let mut lanes = out.chunks_exact_mut(8);
+                let mut raw = row.chunks_exact(8);
+                for (o8, d8) in (&mut lanes).zip(&mut raw) {
+                    for l in 0..8 {
+                        let (o, ok) = effective_depth(d8[l], min_r, max_r, no_return);
+                        o8[l] = o;
+                        n[l] += ok as u32;
+                        far[l] = far[l].max(o.abs());
+                    }
                 }
-                (n, far)
+                for (o, &d) in lanes.into_remainder().iter_mut().zip(raw.remainder()) {
+                    let (e, ok) = effective_depth(d, min_r, max_r, no_return);
+                    *o = e;
+                    n[0] += ok as u32;
+                    far[0] = far[0].max(e.abs());
+                }
+                let n: usize = n.iter().map(|&c| c as usize).sum();
+                (n, far.iter().copied().fold(0.0f32, f32::max))
             })
             .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1)));
         if valid == 0 && carve.is_none() {
@@ -694,17 +699,32 @@ impl BandMarker<'_> {
     }
 }
 
+/// The effective depth of a raw depth value (see `IntegrateScratch::depth`)
+/// and whether it is a valid return: the depth of a return within
+/// `[min_r, max_r]`; 0 for a return nearer than `min_r`; `no_return` (0, or
+/// minus the no-return carving range) for no return (0, NaN, infinite,
+/// negative or beyond `max_r`). Selects, not branches.
+#[inline(always)]
+fn effective_depth(d: f32, min_r: f32, max_r: f32, no_return: f32) -> (f32, bool) {
+    let ret = (d.abs() < f32::INFINITY) & (d > 0.0) & (d <= max_r);
+    let ok = ret & (d >= min_r);
+    let o = if ok { d } else { 0.0 };
+    (if ret { o } else { no_return }, ok)
+}
+
 /// Marks the surface pixels on depth discontinuities (see `IntegrateScratch::edge`).
 fn mark_edges(depth: &[f32], w: usize, h: usize, trunc: f32, edge: &mut Vec<u8>) {
-    edge.clear();
+    // Every pixel is written below: resized, not cleared (the padding is).
     edge.resize(w * h + EDGE_PAD, 0);
+    edge[w * h..].fill(0);
     edge[..w * h]
         .par_chunks_mut(w)
         .enumerate()
         .for_each(|(v, row)| {
             // A missing neighbour (image border) is replaced by the pixel
             // itself, which is never a jump; the tests are selects, not
-            // branches.
+            // branches, and the interior of the row is one loop without
+            // border cases (so that it vectorises).
             let cur = &depth[v * w..(v + 1) * w];
             let up = if v > 0 {
                 &depth[(v - 1) * w..v * w]
@@ -716,12 +736,28 @@ fn mark_edges(depth: &[f32], w: usize, h: usize, trunc: f32, edge: &mut Vec<u8>)
             } else {
                 cur
             };
-            for (u, e) in row.iter_mut().enumerate() {
-                let d = cur[u];
-                let left = if u > 0 { cur[u - 1] } else { d };
-                let right = if u + 1 < w { cur[u + 1] } else { d };
+            let test = |d: f32, l: f32, r: f32, u: f32, dn: f32| {
                 let jump = |n: f32| (n <= 0.0) | ((n - d).abs() > trunc);
-                *e = ((d > 0.0) & (jump(left) | jump(right) | jump(up[u]) | jump(down[u]))) as u8;
+                ((d > 0.0) & (jump(l) | jump(r) | jump(u) | jump(dn))) as u8
+            };
+            if w < 3 {
+                for (u, e) in row.iter_mut().enumerate() {
+                    let d = cur[u];
+                    let left = if u > 0 { cur[u - 1] } else { d };
+                    let right = if u + 1 < w { cur[u + 1] } else { d };
+                    *e = test(d, left, right, up[u], down[u]);
+                }
+                return;
+            }
+            row[0] = test(cur[0], cur[0], cur[1], up[0], down[0]);
+            let last = w - 1;
+            row[last] = test(cur[last], cur[last - 1], cur[last], up[last], down[last]);
+            let inner = row[1..last]
+                .iter_mut()
+                .zip(cur.windows(3))
+                .zip(up[1..last].iter().zip(&down[1..last]));
+            for ((e, c), (&u, &dn)) in inner {
+                *e = test(c[1], c[0], c[2], u, dn);
             }
         });
 }
@@ -1300,6 +1336,66 @@ mod tests {
             total += got(&a).iter().filter(|&&x| x != 0).count();
         }
         assert!(total > 1000, "only {total} blocks marked");
+    }
+
+    /// Edge marking (an interior loop without border cases) equals the
+    /// per-pixel definition: a surface pixel with a missing, non-positive or
+    /// more than `trunc` deeper or shallower 4-neighbour (a neighbour
+    /// outside the image counts as the pixel itself), at widths and heights
+    /// from 1 up.
+    #[test]
+    fn edge_marking_equals_the_per_pixel_definition() {
+        let mut next = crate::test_rng(0x5eed_0ed9e);
+        for (w, h) in [(1, 1), (1, 5), (2, 3), (3, 2), (7, 4), (64, 9), (640, 3)] {
+            let depth: Vec<f32> = (0..w * h)
+                .map(|_| match next() % 7 {
+                    0 => 0.0,
+                    1 => -1.0,
+                    k => 1.0 + 0.02 * k as f32 + (next() % 100) as f32 * 1e-4,
+                })
+                .collect();
+            let trunc = 0.03;
+            let mut edge = vec![7u8; 3];
+            super::mark_edges(&depth, w, h, trunc, &mut edge);
+            assert_eq!(edge.len(), w * h + super::EDGE_PAD);
+            assert!(edge[w * h..].iter().all(|&e| e == 0));
+            for v in 0..h {
+                for u in 0..w {
+                    let d = depth[v * w + u];
+                    let at = |uu: isize, vv: isize| {
+                        if uu < 0 || vv < 0 || uu >= w as isize || vv >= h as isize {
+                            d
+                        } else {
+                            depth[vv as usize * w + uu as usize]
+                        }
+                    };
+                    let (ui, vi) = (u as isize, v as isize);
+                    let jump = [
+                        at(ui - 1, vi),
+                        at(ui + 1, vi),
+                        at(ui, vi - 1),
+                        at(ui, vi + 1),
+                    ]
+                    .iter()
+                    .any(|&n| n <= 0.0 || (n - d).abs() > trunc);
+                    let want = (d > 0.0 && jump) as u8;
+                    assert_eq!(edge[v * w + u], want, "{w} x {h}, pixel ({u}, {v})");
+                }
+            }
+        }
+    }
+
+    /// The effective depth of every kind of raw value.
+    #[test]
+    fn effective_depth_of_every_kind_of_value() {
+        let eff = |d: f32| super::effective_depth(d, 0.5, 3.5, -2.0);
+        assert_eq!(eff(1.25), (1.25, true));
+        assert_eq!(eff(0.5), (0.5, true));
+        assert_eq!(eff(3.5), (3.5, true));
+        assert_eq!(eff(0.25), (0.0, false)); // a return nearer than min_r
+        for d in [0.0, -1.0, 3.75, f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            assert_eq!(eff(d), (-2.0, false), "{d}"); // no return
+        }
     }
 
     /// The free-space path (blocks wholly in front of every surface get
