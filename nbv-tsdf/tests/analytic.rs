@@ -12,6 +12,9 @@ use nbv_core::{Aabb, VolumeMap, VoxelState};
 use nbv_tsdf::{TsdfConfig, TsdfVolume};
 
 const VOXEL_SIZES: [f64; 3] = [0.01, 0.02, 0.05];
+/// Voxels between the box's edges and the pixels its render check keeps
+/// (the truncation is 3 voxels).
+const EDGE_MARGIN: f64 = 3.0;
 
 fn volume(min: [f64; 3], max: [f64; 3], vs: f64) -> TsdfVolume {
     let b = Aabb::new(Point3::from(min), Point3::from(max)).unwrap();
@@ -53,6 +56,49 @@ fn rms_to(shape: &Shape, map: &TsdfVolume) -> (f64, usize) {
         })
         .sum();
     ((s / mesh.vertices.len() as f64).sqrt(), mesh.vertices.len())
+}
+
+/// RMS error (metres) of the rendered depth against the analytic depth
+/// over the pixels whose true surface is smooth there (the pixel and its
+/// 4-neighbours see a surface within `vs` of each other: no silhouettes
+/// and no box edges), and the number of those pixels; every one of them
+/// must render a surface.
+fn rendered_rmse(
+    map: &TsdfVolume,
+    shapes: &[Shape],
+    pose: &nbv_core::nalgebra::Isometry3<f64>,
+    k: &nbv_core::CameraIntrinsics,
+    keep: impl Fn(&Point3<f64>) -> bool,
+) -> (f64, usize) {
+    let vs = map.config().voxel_size as f32;
+    let img = map.render_depth(pose, k);
+    let truth = common::render(shapes, pose, k);
+    let (w, h) = (k.width, k.height);
+    let (mut n, mut se) = (0usize, 0.0f64);
+    for v in 1..h - 1 {
+        for u in 1..w - 1 {
+            let t = truth.data[v * w + u];
+            let near = [(u - 1, v), (u + 1, v), (u, v - 1), (u, v + 1)]
+                .iter()
+                .all(|&(a, b)| {
+                    let q = truth.data[b * w + a];
+                    q > 0.0 && (q - t).abs() < vs
+                });
+            if t <= 0.0 || !near {
+                continue;
+            }
+            let dc = k.pixel_ray(u, v);
+            let o = Point3::from(pose.translation.vector);
+            if !keep(&(o + pose.rotation * (dc * t as f64))) {
+                continue;
+            }
+            let a = img.data[v * w + u];
+            assert!(a > 0.0, "vs {vs}: pixel ({u}, {v}) rendered no surface");
+            se += ((a - t) as f64).powi(2);
+            n += 1;
+        }
+    }
+    ((se / n.max(1) as f64).sqrt(), n)
 }
 
 #[test]
@@ -135,6 +181,17 @@ fn sphere_mesh_is_on_the_sphere_and_its_inside_stays_unknown() {
             rms < 0.5 * vs,
             "vs {vs}: sphere RMS {rms} over {n} vertices"
         );
+        // Rendered from between two of the fusing cameras: the depth of
+        // the curved surface within half a voxel.
+        let a = std::f64::consts::TAU / 12.0;
+        let view = look_at(c + Vector3::new(a.cos(), a.sin(), 0.4), c);
+        let (rmse, px) = rendered_rmse(&map, &[ball], &view, &k, |_| true);
+        assert!(px > 1000, "vs {vs}: {px} pixels");
+        println!("sphere vs {vs}: rendered depth RMSE {rmse} over {px} pixels");
+        assert!(
+            rmse < 0.5 * vs,
+            "vs {vs}: sphere rendered depth RMSE {rmse} over {px} pixels"
+        );
         let trunc = map.config().truncation;
         assert_eq!(map.state(c), VoxelState::Unknown, "vs {vs}: the centre");
         for i in 0..6 {
@@ -171,6 +228,32 @@ fn box_mesh_is_on_the_box() {
         }
         let (rms, n) = rms_to(&b, &map);
         assert!(rms < 0.5 * vs, "vs {vs}: box RMS {rms} over {n} vertices");
+        let a = std::f64::consts::TAU / 12.0;
+        let view = look_at(c + Vector3::new(1.1 * a.cos(), 1.1 * a.sin(), 0.5), c);
+        // At least a truncation distance away from the box's edges, which
+        // the projective TSDF rounds off (the mesh check above measures
+        // that, not the renderer: within 2 voxels of the edges the rendered
+        // depth is 0.9 voxel off at 5 cm voxels, with either crossing rule).
+        let (lo, hi) = (Point3::new(-0.3, -0.2, -0.25), Point3::new(0.3, 0.2, 0.25));
+        let m = EDGE_MARGIN * vs;
+        let face_interior = |p: &Point3<f64>| {
+            (0..3)
+                .filter(|&a| p[a] - lo[a] < m || hi[a] - p[a] < m)
+                .count()
+                <= 1
+        };
+        let (rmse, px) = rendered_rmse(&map, &[b], &view, &k, face_interior);
+        assert!(px > 100, "vs {vs}: {px} pixels");
+        // Half a voxel, and one at 5 cm, where the box is 8 to 12 voxels
+        // across and its faces' interiors are within two truncation
+        // distances of three other faces (0.55 voxel with either crossing
+        // rule).
+        let bound = if vs < 0.03 { 0.5 * vs } else { vs };
+        println!("box vs {vs}: rendered depth RMSE {rmse} over {px} pixels");
+        assert!(
+            rmse < bound,
+            "vs {vs}: box rendered depth RMSE {rmse} over {px} pixels"
+        );
         assert_eq!(map.state(c), VoxelState::Unknown);
         assert_eq!(map.state(Point3::new(0.6, 0.0, 0.0)), VoxelState::Empty);
     }
