@@ -33,7 +33,8 @@
 //! interpolate linearly between them, as Open3D does. The one-sample rule
 //! renders 15 % faster; against analytic depth its RMS error is the
 //! bracket's on a plane and within 0.03 voxel of it on a sphere and on box
-//! faces, at 1 to 5 cm voxels (tested: under half a voxel RMS). The samples are taken in grid units
+//! faces, at 1 to 5 cm voxels (tested: under half a voxel RMS, except on
+//! the faces of a box only 8 to 12 voxels across, at 5 cm: one voxel). The samples are taken in grid units
 //! without `floor` (coordinates are checked to be `>= 0` first, so
 //! truncation is the floor) and read the eight voxels from one block when
 //! they share it.
