@@ -34,10 +34,10 @@
 //! renders 15 % faster; against analytic depth its RMS error is the
 //! bracket's on a plane and within 0.03 voxel of it on a sphere and on box
 //! faces, at 1 to 5 cm voxels (tested: under half a voxel RMS, except on
-//! the faces of a box only 8 to 12 voxels across, at 5 cm: one voxel). The samples are taken in grid units
-//! without `floor` (coordinates are checked to be `>= 0` first, so
-//! truncation is the floor) and read the eight voxels from one block when
-//! they share it.
+//! the faces of a box only 8 to 12 voxels across, at 5 cm: one voxel).
+//! The samples are taken in grid units without `floor` (coordinates are
+//! checked to be `>= 0` first, so truncation is the floor) and read the
+//! eight voxels from one block when they share it.
 
 use crate::volume::{voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, NO_BLOCK};
 use nbv_core::nalgebra::{Isometry3, Point3, Vector3};
@@ -134,16 +134,12 @@ impl GridRay {
 /// `(c & 1, c >> 1 & 1, c >> 2 & 1)`) at the fractions `fr` along x, y, z.
 #[inline(always)]
 fn trilinear(vals: &[f32; 8], fr: [f32; 3]) -> f32 {
-    let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
-    let x00 = lerp(vals[0], vals[1], fr[0]);
-    let x10 = lerp(vals[2], vals[3], fr[0]);
-    let x01 = lerp(vals[4], vals[5], fr[0]);
-    let x11 = lerp(vals[6], vals[7], fr[0]);
-    lerp(lerp(x00, x10, fr[1]), lerp(x01, x11, fr[1]), fr[2])
+    // The slope is not used and compiles away.
+    trilinear_slope(vals, fr, [0.0; 3]).0
 }
 
-/// [`trilinear`] (the same operations, so the same value) and the blend's
-/// derivative along the unit grid direction `d` (value units per voxel).
+/// [`trilinear`] and the blend's derivative along the unit grid direction
+/// `d` (value units per voxel).
 #[inline(always)]
 fn trilinear_slope(vals: &[f32; 8], fr: [f32; 3], d: [f32; 3]) -> (f32, f32) {
     let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
