@@ -5,7 +5,8 @@
 //!     --poi X,Y,Z,R --bounds XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX [--start X,Y,THETA] [--out DIR] \
 //!     [--voxel-size M] [--max-iterations N] [--timeout S] [--quiet] [--no-rest] \
 //!     [--size WxH] [--fx F --fy F --cx C --cy C] [--depth-scale UNITS_PER_M] \
-//!     [--user USER --token TOKEN] [--tls-ca FILE | --tls-accept-any] [--tls-server-name NAME]
+//!     [--user USER --token TOKEN] [--tls-ca FILE | --tls-accept-any] [--tls-server-name NAME] \
+//!     [--record FILE.mcap]
 //! ```
 //!
 //! (`--help` lists every option with its default.)
@@ -42,6 +43,15 @@
 //! normally, 1 on an error (bad option, unreachable robot, error mid-run),
 //! 3 when the run ended on a fault of the robot, 2 for a command-line
 //! syntax error.
+//!
+//! `--record FILE.mcap` (build with `--features record`) records the run
+//! in MCAP with Foxglove's schemas, as `scenario --record` does (see
+//! `nbv::record`): each depth frame with the commanded whole-body
+//! configuration it was taken in (the link frames), the fused surface, the
+//! 2D maps, the candidates, the footsteps sent, each iteration's record and
+//! the termination. The file is created before the robot is contacted (a
+//! path that cannot be written is refused with nothing sent) and closed on
+//! every exit of the run.
 
 #[path = "common/progress.rs"]
 mod progress;
@@ -58,10 +68,12 @@ use nbv::nao::qi::{
 use nbv::nao::PrimitiveSet;
 use nbv::report_table::{render_table, TableColumn};
 use nbv::scenario::{load_robot, Method, ScenarioError};
+use nbv::tap::{FrameTap, Tapped};
 use nbv::tsdf::{TsdfConfig, TsdfError, TsdfVolume};
 use nbv::views::{NbvViewGenerator, RayCastGain, ViewParams, ViewsError};
 use progress::Progress;
 use serde::Serialize;
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -186,6 +198,10 @@ struct Args {
     /// With tcps://: the name the certificate must carry, when not the URL's host.
     #[arg(long, value_name = "NAME")]
     tls_server_name: Option<String>,
+    /// Record the run in MCAP (Foxglove schemas) in this file. Needs
+    /// `--features record`.
+    #[arg(long, value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
 }
 
 /// Everything that ends `nao_real`, in a form a person can act on.
@@ -234,6 +250,10 @@ enum Error {
     /// The robot could not be set to its safe posture.
     #[error("safe posture at the end: {0}")]
     SafePosture(ExecError),
+    /// Writing the run recording (`--record`).
+    #[cfg(feature = "record")]
+    #[error("{0}")]
+    Record(#[from] nbv::record::RecordError),
 }
 
 /// What the progress observer saw, for a report when the run ends with an error.
@@ -244,14 +264,22 @@ struct Recorded {
     failures: Vec<String>,
 }
 
-/// The progress display, recording what a partial report needs.
-struct Observer {
+/// A shared observer of the planner's events (the run recording).
+type ObserverCell<'a> = RefCell<dyn PlannerObserver + 'a>;
+
+/// The progress display, recording what a partial report needs, and the
+/// run recording's observer (`--record`).
+struct Observer<'a> {
     progress: Progress,
     recorded: Recorded,
+    also: Option<&'a ObserverCell<'a>>,
 }
 
-impl PlannerObserver for Observer {
+impl PlannerObserver for Observer<'_> {
     fn on_event(&mut self, event: &Event<'_>) {
+        if let Some(o) = self.also {
+            o.borrow_mut().on_event(event);
+        }
         match event {
             Event::InitialScan {
                 frames, robot_s, ..
@@ -379,6 +407,31 @@ fn run(a: Args) -> Result<(), Error> {
     };
     config.validate()?;
     let (model, library) = load_robot()?;
+    #[cfg(feature = "record")]
+    let recorder = match &a.record {
+        Some(path) => Some(RefCell::new(nbv::record::McapRecorder::create(
+            path,
+            model.clone(),
+        )?)),
+        None => None,
+    };
+    #[cfg(feature = "record")]
+    let (tap, also) = match &recorder {
+        Some(r) => (
+            Some(r as &RefCell<dyn FrameTap>),
+            Some(r as &RefCell<dyn PlannerObserver>),
+        ),
+        None => (None, None),
+    };
+    #[cfg(not(feature = "record"))]
+    let (tap, also): (Option<&RefCell<dyn FrameTap>>, Option<&ObserverCell>) =
+        match &a.record {
+            Some(_) => return Err(bad(
+                "record",
+                "needs the `record` feature: cargo run --release --features record --example nao_real -- ...",
+            )),
+            None => (None, None),
+        };
     let target_views = library.views(PrimitiveSet::Full);
     let exploration_views = library.views(PrimitiveSet::Exploration);
     let (target_primitives, exploration_primitives) = (target_views.len(), exploration_views.len());
@@ -403,7 +456,10 @@ fn run(a: Args) -> Result<(), Error> {
         ..ClientConfig::default()
     };
     let session = Session::connect(&a.url, client)?;
-    let robot = NaoqiExecutor::new(&session, model, library, source, config, start)?;
+    let robot = Tapped::new(
+        NaoqiExecutor::new(&session, model, library, source, config, start)?,
+        tap,
+    );
     // the proposed method: whole-body primitives for TARGET views, the
     // exploration set for EXPLORATION views (as `scenario --method proposed`)
     let mut planner = Planner::new(
@@ -422,6 +478,7 @@ fn run(a: Args) -> Result<(), Error> {
             label: method.name().into(),
         },
         recorded: Recorded::default(),
+        also,
     };
     let result = planner.run(&mut observer);
     // Outputs on every exit of the run, then the safe posture.
@@ -437,10 +494,37 @@ fn run(a: Args) -> Result<(), Error> {
         })?,
     };
     let written = write_outputs(&a.out, &json, planner.map());
-    let rested = planner.executor_mut().finish();
+    let rested = planner.executor_mut().inner_mut().finish();
+    #[cfg(feature = "record")]
+    let recorded = {
+        let mesh = recorder.as_ref().map(|_| planner.map().mesh(None));
+        // the planner and the observer hold the recorder: done with both
+        drop((planner, observer));
+        recorder.zip(mesh).map(|(r, mesh)| {
+            let mut r = r.into_inner();
+            r.mesh(&mesh);
+            r.finish()
+        })
+    };
     // when the run itself failed, these are printed and the run's error returned
+    #[cfg(feature = "record")]
+    let recorded = match recorded {
+        Some(Ok(counts)) => {
+            if !a.quiet {
+                let total: usize = counts.values().sum();
+                eprintln!("recorded {total} messages");
+            }
+            Ok(())
+        }
+        Some(Err(e)) => Err(e),
+        None => Ok(()),
+    };
     let also = || {
         if let Err(e) = &written {
+            eprintln!("nao_real: {e}");
+        }
+        #[cfg(feature = "record")]
+        if let Err(e) = &recorded {
             eprintln!("nao_real: {e}");
         }
         if let Err(e) = &rested {
@@ -477,6 +561,8 @@ fn run(a: Args) -> Result<(), Error> {
     }
     written?;
     rested.map_err(Error::SafePosture)?;
+    #[cfg(feature = "record")]
+    recorded?;
     eprintln!(
         "{} iterations; report and mesh in {}",
         report.iterations.len(),

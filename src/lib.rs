@@ -19,4 +19,5 @@ pub mod prelude;
 pub mod record;
 pub mod report_table;
 pub mod scenario;
+pub mod tap;
 pub mod viz;

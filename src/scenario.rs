@@ -9,13 +9,13 @@
 //! primitive set and EXPLORATION views with the narrower exploration set;
 //! **standard** uses the head-only standard set for both behaviours.
 
+pub use crate::tap::FrameTap;
+use crate::tap::Tapped;
 use crate::viz::{top_down_png, TopDownScene, VizError};
 use nbv_core::{
-    Behavior, Candidate, DepthFrame, Event, ExecError, ExecutionReport, FeetPose, FreeRegion,
-    GainEvaluator, GroundMaps, MotionExecutor, PlanAttempt, Planner, PlannerConfig, PlannerError,
-    PlannerObserver, PlanningContext, RunReport,
+    Behavior, Candidate, Event, GainEvaluator, GroundMaps, Planner, PlannerConfig, PlannerError,
+    PlannerObserver, RunReport,
 };
-use nbv_kin::Configuration;
 use nbv_nao::sim_executor::{SimNaoConfig, SimulatedNao, WalkRecord};
 use nbv_nao::{NaoModel, NaoReachability, PrimitiveLibrary, PrimitiveSet};
 use nbv_sim::{Scene, World};
@@ -240,111 +240,6 @@ pub fn options_unused_by_custom_gain(options: &ScenarioOptions) -> Vec<String> {
     out
 }
 
-/// Receives what the simulated robot does, for run recordings (see
-/// `nbv::record`, feature `record`): its clock, each depth frame with the
-/// whole-body configuration it was taken in, the fused surface before each
-/// planning step, and each walk.
-pub trait FrameTap {
-    /// The robot's clock, seconds (called before the others).
-    fn clock(&mut self, t_s: f64);
-    /// One depth frame and the configuration it was captured in.
-    fn frame(&mut self, frame: &DepthFrame, config: Option<&Configuration>);
-    /// The fused surface after the initial scan or an observation.
-    fn mesh(&mut self, mesh: &nbv_tsdf::Mesh);
-    /// A walk just made.
-    fn walked(&mut self, walk: &WalkRecord);
-}
-
-/// The simulated NAO with a [`FrameTap`] on what it does; everything else
-/// is delegated unchanged, so a tapped run equals an untapped one.
-struct TappedNao<'a> {
-    inner: SimulatedNao,
-    tap: Option<&'a RefCell<dyn FrameTap + 'a>>,
-    /// The surface is due at the next planning step (after a scan).
-    mesh_due: bool,
-}
-
-impl TappedNao<'_> {
-    fn sweep(&mut self, sink: &mut dyn FnMut(DepthFrame), scan: bool) -> Result<f64, ExecError> {
-        let Some(tap) = self.tap else {
-            return if scan {
-                MotionExecutor::<TsdfVolume>::initial_scan(&mut self.inner, sink)
-            } else {
-                MotionExecutor::<TsdfVolume>::observe(&mut self.inner, sink)
-            };
-        };
-        let before = self.inner.frame_configurations().len();
-        let mut frames = Vec::new();
-        let mut copy = |f: DepthFrame| {
-            frames.push(f.clone());
-            sink(f);
-        };
-        let t = if scan {
-            MotionExecutor::<TsdfVolume>::initial_scan(&mut self.inner, &mut copy)
-        } else {
-            MotionExecutor::<TsdfVolume>::observe(&mut self.inner, &mut copy)
-        };
-        let configs = &self.inner.frame_configurations()[before..];
-        let mut tap = tap.borrow_mut();
-        for (k, f) in frames.iter().enumerate() {
-            tap.clock(f.stamp);
-            tap.frame(f, configs.get(k));
-        }
-        tap.clock(self.inner.clock());
-        self.mesh_due = true;
-        t
-    }
-}
-
-impl MotionExecutor<TsdfVolume> for TappedNao<'_> {
-    type Plan = <SimulatedNao as MotionExecutor<TsdfVolume>>::Plan;
-
-    fn initial_scan(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError> {
-        self.sweep(sink, true)
-    }
-
-    fn plan(
-        &mut self,
-        ctx: &PlanningContext<'_, TsdfVolume>,
-        candidate: &Candidate,
-    ) -> Result<PlanAttempt<Self::Plan>, ExecError> {
-        if let (Some(tap), true) = (self.tap, self.mesh_due) {
-            self.mesh_due = false;
-            tap.borrow_mut().mesh(&ctx.map.mesh(None));
-        }
-        self.inner.plan(ctx, candidate)
-    }
-
-    fn execute(&mut self, plan: &Self::Plan) -> Result<ExecutionReport, ExecError> {
-        let walks = self.inner.walks().len();
-        let r = MotionExecutor::<TsdfVolume>::execute(&mut self.inner, plan);
-        if let Some(tap) = self.tap {
-            let mut tap = tap.borrow_mut();
-            tap.clock(self.inner.clock());
-            for w in &self.inner.walks()[walks..] {
-                tap.walked(w);
-            }
-        }
-        r
-    }
-
-    fn observe(&mut self, sink: &mut dyn FnMut(DepthFrame)) -> Result<f64, ExecError> {
-        self.sweep(sink, false)
-    }
-
-    fn feet_pose(&self) -> Result<FeetPose, ExecError> {
-        MotionExecutor::<TsdfVolume>::feet_pose(&self.inner)
-    }
-
-    fn body_regions(&self) -> Vec<FreeRegion> {
-        MotionExecutor::<TsdfVolume>::body_regions(&self.inner)
-    }
-
-    fn blind_regions(&self) -> Vec<FreeRegion> {
-        MotionExecutor::<TsdfVolume>::blind_regions(&self.inner)
-    }
-}
-
 /// Runs Algorithm 1 on the simulated NAO in `scene` with any gain
 /// evaluator (see the `custom_gain` example). Options that have no effect
 /// on a custom gain are listed in [`ScenarioRun::warnings`]
@@ -435,11 +330,10 @@ fn run_tapped<'t, E: GainEvaluator<TsdfVolume>>(
     };
     let mut reach = NaoReachability::new(model.clone(), library.clone())?;
     reach.walk_clearance = options.walk_clearance;
-    let robot = TappedNao {
-        inner: SimulatedNao::new(model, library, reach, world, scene.start, robot_cfg)?,
+    let robot = Tapped::new(
+        SimulatedNao::new(model, library, reach, world, scene.start, robot_cfg)?,
         tap,
-        mesh_due: false,
-    };
+    );
     let mut planner = Planner::new(
         map,
         generator,
@@ -461,7 +355,7 @@ fn run_tapped<'t, E: GainEvaluator<TsdfVolume>>(
         warnings: options_unused_by_custom_gain(options),
         report,
         map,
-        walks: robot.inner.walks().to_vec(),
+        walks: robot.inner().walks().to_vec(),
         snapshots,
         target_primitives,
         exploration_primitives,

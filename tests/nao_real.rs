@@ -198,3 +198,86 @@ fn a_killed_robot_ends_the_run_with_a_fault_and_the_outputs() {
     assert_eq!(report["termination"]["fall"], false);
     assert!(std::fs::metadata(out.join("mesh.ply")).unwrap().len() > 0);
 }
+
+/// `nao_real --record` (built with `--features record`): the recording of a
+/// short run against the fake NAOqi reads back with Foxglove's `mcap`
+/// reader and agrees with the run's report.json (tests/mcap/check.py, the
+/// same check as `scenario --record`'s). Needs `.venv-formats` (made by
+/// `.ci/setup`); skipped without it unless `NBV_REQUIRE_FORMATS=1` (CI's
+/// formats check runs it). The example binary must be the feature build:
+/// `cargo build --release --features record --example nao_real` first
+/// (`cargo test` does not replace it).
+#[cfg(feature = "record")]
+#[test]
+fn a_recorded_run_reads_back_with_foxglove_mcap() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let python = root.join(".venv-formats/bin/python");
+    if !python.exists() {
+        assert!(
+            std::env::var("NBV_REQUIRE_FORMATS").as_deref() != Ok("1"),
+            "NBV_REQUIRE_FORMATS=1 but {} is missing; run .ci/setup",
+            python.display()
+        );
+        eprintln!("SKIPPED: {} is missing (run .ci/setup)", python.display());
+        return;
+    }
+    let Some(exe) = example() else { return };
+    let Some(f) = fake::FakeNaoqi::start("a_recorded_run_reads_back") else {
+        return;
+    };
+    let depth = tum_dir(64, 48, "record");
+    let out = std::env::temp_dir().join(format!("nbv-nao-real-out-rec-{}", std::process::id()));
+    let mcap = out.with_extension("mcap");
+    let o = run(
+        &exe,
+        &f.url,
+        &depth,
+        &out,
+        &["--max-iterations", "3", "--record", mcap.to_str().unwrap()],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let check = Command::new(&python)
+        .arg(root.join("tests/mcap/check.py"))
+        .arg(&mcap)
+        .arg(out.join("report.json"))
+        .output()
+        .unwrap();
+    assert!(
+        check.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&check.stdout),
+        String::from_utf8_lossy(&check.stderr)
+    );
+    let _ = std::fs::remove_file(&mcap);
+}
+
+/// A `--record` file that cannot be created is refused before the robot
+/// is contacted, with nothing written: built without the `record` feature
+/// the flag itself is refused (naming the feature), built with it the
+/// recording file is created first.
+#[test]
+fn a_record_file_that_cannot_be_written_is_refused_with_nothing_sent() {
+    let Some(exe) = example() else { return };
+    let Some(f) = fake::FakeNaoqi::start("a_record_file_that_cannot_be_written") else {
+        return;
+    };
+    let depth = tum_dir(64, 48, "norec");
+    let out = std::env::temp_dir().join(format!("nbv-nao-real-out-norec-{}", std::process::id()));
+    let o = run(
+        &exe,
+        &f.url,
+        &depth,
+        &out,
+        &["--record", "/nonexistent-nbv-dir/run.mcap"],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--record: needs the `record` feature")
+            || err.contains("MCAP recording /nonexistent-nbv-dir/run.mcap"),
+        "{err}"
+    );
+    assert!(calls(&f.url).is_empty());
+    assert!(!out.exists());
+}

@@ -10,6 +10,13 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 bash .ci/snippets/formats-venv.sh
 NBV_REQUIRE_FORMATS=1 cargo test --quiet --release -p nbv-tsdf --test octomap
+# - `nao_real --record` against the fake NAOqi (libqi), its recording read
+#   by Foxglove's `mcap` reader (tests/nao_real.rs; builds the facade's
+#   examples with `--features record`, which the scenario run below reuses).
+#   `cargo test` does not replace target/release/examples/nao_real with the
+#   feature build, so it is built first.
+cargo build --quiet --release --features record --example nao_real
+NBV_REQUIRE_QI=1 NBV_REQUIRE_FORMATS=1 cargo test --quiet --release --features record --test nao_real
 # - a run recording read by Foxglove's `mcap` reader (tests/mcap/check.py:
 #   channels, schemas, messages per iteration against report.json, monotone
 #   log times), from a short coarse run of Scenario 1 built with the

@@ -10,6 +10,7 @@
 //! | [`generate`] | Section III-A | whole-body trajectories with nbv-kin's IK, the sub-trajectory cut, the standard and exploration sets |
 //! | [`library`] | Section III-A, III-B | [`PrimitiveLibrary`], its JSON format, [`nbv_core::PrimitiveView`]s for the view generator |
 //! | [`reach`] | Algorithm 1 line 20, Section III-E | [`NaoReachability`]: CheckMovPrimitiveCollisions + PlanWalkTo |
+//! | [`log`] | | [`BodyLog`]: what an executor did (frame configurations, walks, clock), for recordings |
 //! | [`walk`] | Section III-E | [`WalkClearance`]: the whole body (arm swing included) kept clear of M'3D along a footstep plan |
 //!
 //! ```no_run
@@ -28,6 +29,7 @@ pub mod euler;
 pub mod generate;
 pub mod head_limits;
 pub mod library;
+pub mod log;
 pub mod model;
 pub mod qi;
 pub mod reach;
@@ -41,6 +43,7 @@ pub use euler::EulerSampling;
 pub use generate::{GenerationStats, HeadGrid, PrimitiveParams, SetStats};
 pub use head_limits::{head_pitch_limits, HEAD_PITCH_JOINT_LIMITS};
 pub use library::{MovementPrimitive, PrimitiveLibrary, PrimitiveSet, LIBRARY_VERSION};
+pub use log::{BodyLog, WalkRecord};
 pub use model::{NaoJoints, NaoLinks, NaoModel};
 pub use reach::{NaoPlan, NaoReachability};
 pub use sweep::HeadSweep;

@@ -39,6 +39,7 @@
 //! period per captured frame.
 
 use crate::library::{MovementPrimitive, PrimitiveLibrary};
+pub use crate::log::WalkRecord;
 use crate::model::NaoModel;
 use crate::reach::{NaoPlan, NaoReachability};
 use crate::sweep::HeadSweep;
@@ -110,17 +111,6 @@ impl Default for SimNaoConfig {
 /// A plan of the simulated NAO (the NAO's reachability proof) plus what it
 /// was made from, kept so that pictures can show it.
 pub type SimPlan = NaoPlan;
-
-/// The footsteps and view of one executed plan, for pictures and reports.
-#[derive(Debug, Clone, PartialEq)]
-pub struct WalkRecord {
-    /// Feet pose before the walk.
-    pub from: FeetPose,
-    /// Feet pose reached.
-    pub to: FeetPose,
-    /// The footstep centres, `true` for the left foot.
-    pub steps: Vec<(bool, FeetPose)>,
-}
 
 /// The simulated NAO in a simulated world.
 pub struct SimulatedNao {
@@ -440,6 +430,20 @@ impl SimulatedNao {
         record.to = self.feet;
         self.walks.push(record);
         Ok((t, plan.footsteps.steps.len()))
+    }
+}
+
+impl crate::log::BodyLog for SimulatedNao {
+    fn clock(&self) -> f64 {
+        self.clock
+    }
+
+    fn frame_configurations(&self) -> &[Configuration] {
+        &self.frame_configs
+    }
+
+    fn walks(&self) -> &[WalkRecord] {
+        &self.walks
     }
 }
 

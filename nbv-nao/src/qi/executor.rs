@@ -37,6 +37,7 @@
 //! TUM RGB-D directory instead.
 
 use crate::library::{MovementPrimitive, PrimitiveLibrary};
+use crate::log::WalkRecord;
 use crate::model::NaoModel;
 use crate::qi::{QiError, ServiceProxy, Session, Value};
 use crate::reach::{NaoPlan, NaoReachability};
@@ -565,6 +566,11 @@ pub struct NaoqiExecutor<D: DepthSource> {
     fault: Option<ExecError>,
     /// Whether [`NaoqiExecutor::finish`] ran.
     finished: bool,
+    /// The commanded configuration of every frame handed over (see
+    /// [`crate::BodyLog`]).
+    frame_configs: Vec<Configuration>,
+    /// The walks sent, in order.
+    walks: Vec<WalkRecord>,
 }
 
 impl<D: DepthSource> std::fmt::Debug for NaoqiExecutor<D> {
@@ -644,6 +650,8 @@ impl<D: DepthSource> NaoqiExecutor<D> {
             awake: false,
             fault: None,
             finished: false,
+            frame_configs: Vec::new(),
+            walks: Vec::new(),
         })
     }
 
@@ -942,6 +950,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
             .camera_pose(config, &mut self.ws)
             .map_err(ExecError::from)?;
         let (image, intrinsics) = self.depth.capture()?;
+        self.frame_configs.push(config.clone());
         sink(DepthFrame {
             image,
             intrinsics,
@@ -986,11 +995,28 @@ impl<D: DepthSource> NaoqiExecutor<D> {
     }
 
     fn walk(&mut self, plan: &NaoPlan) -> Result<(f64, usize), ExecError> {
-        let steps = &plan.footsteps.steps;
-        if steps.is_empty() {
+        if plan.footsteps.steps.is_empty() {
             return Ok((0.0, 0));
         }
         let feet = self.feet_now()?;
+        let done = self.send_walk(plan, feet)?;
+        self.walks.push(WalkRecord {
+            from: feet,
+            to: plan.feet_goal,
+            steps: plan
+                .footsteps
+                .steps
+                .iter()
+                .map(|s| (matches!(s.leg, Leg::Left), s.pose))
+                .collect(),
+        });
+        Ok(done)
+    }
+
+    /// Sends the walk of `plan` from `feet` (see [`WalkMode`]) and waits
+    /// for it; returns the robot time and the steps.
+    fn send_walk(&mut self, plan: &NaoPlan, feet: FeetPose) -> Result<(f64, usize), ExecError> {
+        let steps = &plan.footsteps.steps;
         match self.config.walk {
             WalkMode::FootSteps => {
                 let (l0, r0) = self.model.standing_soles();
@@ -1082,6 +1108,20 @@ impl<D: DepthSource> NaoqiExecutor<D> {
             self.capture(&c, sink)?;
         }
         self.head_to(last, yaw, p0)
+    }
+}
+
+impl<D: DepthSource> crate::log::BodyLog for NaoqiExecutor<D> {
+    fn clock(&self) -> f64 {
+        self.clock
+    }
+
+    fn frame_configurations(&self) -> &[Configuration] {
+        &self.frame_configs
+    }
+
+    fn walks(&self) -> &[WalkRecord] {
+        &self.walks
     }
 }
 
