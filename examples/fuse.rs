@@ -27,8 +27,9 @@
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use nbv::core::nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
+use nbv::core::nalgebra::{Isometry3, Point3};
 use nbv::core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, VolumeMap};
+use nbv::sim::tum;
 use nbv::tsdf::{TsdfConfig, TsdfVolume};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -92,9 +93,9 @@ enum Error {
     /// A message that already names its file, line or option.
     #[error("{0}")]
     Msg(String),
-    /// A depth PNG that cannot be read.
+    /// A TUM file (depth list, poses, depth PNG) that cannot be read.
     #[error(transparent)]
-    Image(#[from] nbv::image::ImageError),
+    Tum(#[from] tum::TumError),
     /// Bad intrinsics, bounds or image data.
     #[error("{0}")]
     Core(#[from] nbv::core::CoreError),
@@ -139,82 +140,9 @@ impl From<&str> for Error {
     }
 }
 
-fn read_lines(path: &Path) -> Result<Vec<Vec<String>>, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(text
-        .lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty() && !l.starts_with('#'))
-        .map(|l| l.split_whitespace().map(String::from).collect())
-        .collect())
-}
-
-fn parse_f64(s: &str, what: &str, path: &Path, line: usize) -> Result<f64, Error> {
-    s.parse::<f64>()
-        .map_err(|_| format!("{}:{line}: bad {what} {s:?}", path.display()).into())
-}
-
-/// `(timestamp, pose)` sorted by time.
-fn read_groundtruth(path: &Path) -> Result<Vec<(f64, Isometry3<f64>)>, Error> {
-    let mut out = Vec::new();
-    for (n, f) in read_lines(path)?.into_iter().enumerate() {
-        if f.len() < 8 {
-            return Err(format!(
-                "{}:{}: expected `timestamp tx ty tz qx qy qz qw`",
-                path.display(),
-                n + 1
-            )
-            .into());
-        }
-        let v: Vec<f64> = f[..8]
-            .iter()
-            .map(|s| parse_f64(s, "number", path, n + 1))
-            .collect::<Result<_, _>>()?;
-        let q = UnitQuaternion::from_quaternion(Quaternion::new(v[7], v[4], v[5], v[6]));
-        out.push((
-            v[0],
-            Isometry3::from_parts(Translation3::new(v[1], v[2], v[3]), q),
-        ));
-    }
-    out.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Ok(out)
-}
-
-fn nearest(gt: &[(f64, Isometry3<f64>)], t: f64) -> Option<(f64, Isometry3<f64>)> {
-    let i = gt.partition_point(|(s, _)| *s < t);
-    [i.checked_sub(1), (i < gt.len()).then_some(i)]
-        .into_iter()
-        .flatten()
-        .map(|k| gt[k])
-        .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
-}
-
-/// A 16-bit depth PNG scaled by 5000, as metres.
+/// A 16-bit depth PNG in the TUM scale (5000 units per metre), as metres.
 fn read_depth_png(path: &Path) -> Result<DepthImage, Error> {
-    // the size limit (nbv::image::MAX_IMAGE_PIXELS) is checked before allocating
-    let mut reader = nbv::image::open_png(path, png::Transformations::IDENTITY)?;
-    let size = reader
-        .output_buffer_size()
-        .ok_or_else(|| format!("{}: image too large", path.display()))?;
-    let mut buf = vec![0u8; size];
-    let info = reader
-        .next_frame(&mut buf)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    if info.bit_depth != png::BitDepth::Sixteen || info.color_type != png::ColorType::Grayscale {
-        return Err(format!(
-            "{}: expected a 16-bit grayscale depth PNG, got {:?} {:?}",
-            path.display(),
-            info.bit_depth,
-            info.color_type
-        )
-        .into());
-    }
-    let (w, h) = (info.width as usize, info.height as usize);
-    let data = buf[..w * h * 2]
-        .chunks_exact(2)
-        .map(|b| u16::from_be_bytes([b[0], b[1]]) as f32 / 5000.0)
-        .collect();
-    DepthImage::from_vec(w, h, data).map_err(|e| format!("{}: {e}", path.display()).into())
+    Ok(tum::read_depth_png(path, tum::TUM_DEPTH_SCALE, None)?)
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -242,21 +170,14 @@ fn main() -> std::process::ExitCode {
 
 fn run() -> Result<(), Error> {
     let args = Args::parse();
-    let depth_list = read_lines(&args.dir.join("depth.txt"))?;
-    let gt = read_groundtruth(&args.dir.join("groundtruth.txt"))?;
-    if gt.is_empty() {
-        return Err("groundtruth.txt has no poses".into());
-    }
+    let depth_list = tum::read_depth_list(&args.dir)?;
+    let gt = tum::read_groundtruth(&args.dir.join("groundtruth.txt"))?;
     let mut frames: Vec<(f64, PathBuf, Isometry3<f64>)> = Vec::new();
     let mut unmatched = 0usize;
-    for (n, f) in depth_list.iter().enumerate() {
-        if f.len() < 2 {
-            return Err(format!("depth.txt:{}: expected `timestamp filename`", n + 1).into());
-        }
-        let t = parse_f64(&f[0], "timestamp", &args.dir.join("depth.txt"), n + 1)?;
-        match nearest(&gt, t) {
-            Some((s, pose)) if (s - t).abs() <= args.max_dt => {
-                frames.push((t, args.dir.join(&f[1]), pose))
+    for f in depth_list {
+        match tum::nearest_pose(&gt, f.stamp) {
+            Some((s, pose)) if (s - f.stamp).abs() <= args.max_dt => {
+                frames.push((f.stamp, f.path, pose))
             }
             _ => unmatched += 1,
         }

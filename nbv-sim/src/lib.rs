@@ -8,6 +8,7 @@ pub mod mesh;
 pub mod noise;
 pub mod scene;
 pub mod truth;
+pub mod tum;
 pub mod world;
 
 pub use error::SimError;
@@ -18,6 +19,7 @@ pub use scene::{
     Floor, Footprint, Geometry, Scene, SceneObject, SensorConfig, FLOOR_NAME, XTION_NOISE_COEFF,
 };
 pub use truth::{mesh_accuracy, Coverage, MeshAccuracy, PoiTruth, SurfaceSample};
+pub use tum::{TumDepthPlayback, TumError, TumFrame};
 pub use world::{
     Contact, DepthNoise, HitTarget, PosedShape, SurfacePoint, World, WorldHit,
     DEFAULT_FLOOR_TOLERANCE,

@@ -52,7 +52,6 @@ use nbv_core::{
 use nbv_kin::footstep::Leg;
 use nbv_kin::{Configuration, KinWorkspace};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -76,9 +75,7 @@ pub trait DepthSource {
     }
 }
 
-/// Largest depth image [`TumDepthPlayback`] reads, pixels (4096 x 4096):
-/// larger headers are refused before anything is allocated.
-pub const MAX_DEPTH_PIXELS: usize = 4096 * 4096;
+pub use nbv_sim::tum::{TumDepthPlayback, MAX_DEPTH_PIXELS};
 
 fn check_frame_size(
     intrinsics: &CameraIntrinsics,
@@ -98,153 +95,22 @@ fn check_frame_size(
     Ok(())
 }
 
-/// Replays the depth images of a TUM RGB-D directory (`depth.txt` listing
-/// `timestamp path` lines, 16-bit PNGs with `depth_scale` units per metre,
-/// 5000 in the TUM format), in order, wrapping around at the end.
-#[derive(Debug, Clone)]
-pub struct TumDepthPlayback {
-    frames: Vec<PathBuf>,
-    next: usize,
-    /// Intrinsics of the recorded camera.
-    pub intrinsics: CameraIntrinsics,
-    /// Depth units per metre (TUM: 5000).
-    pub depth_scale: f64,
-}
-
-impl TumDepthPlayback {
-    /// Reads `dir/depth.txt`. Errors when it is missing, malformed or empty.
-    pub fn open(dir: impl AsRef<Path>, intrinsics: CameraIntrinsics) -> Result<Self, ExecError> {
-        let dir = dir.as_ref();
-        let list = dir.join("depth.txt");
-        let text = std::fs::read_to_string(&list).map_err(|e| {
-            ExecError::InvalidRequest(format!("cannot read {}: {e}", list.display()))
-        })?;
-        let mut frames = Vec::new();
-        for (i, line) in text.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let mut parts = line.split_whitespace();
-            let (Some(ts), Some(path)) = (parts.next(), parts.next()) else {
-                return Err(ExecError::InvalidRequest(format!(
-                    "{} line {}: expected `timestamp path`",
-                    list.display(),
-                    i + 1
-                )));
-            };
-            if ts.parse::<f64>().is_err() {
-                return Err(ExecError::InvalidRequest(format!(
-                    "{} line {}: timestamp {ts:?} is not a number",
-                    list.display(),
-                    i + 1
-                )));
-            }
-            frames.push(dir.join(path));
-        }
-        if frames.is_empty() {
-            return Err(ExecError::InvalidRequest(format!(
-                "{} lists no frame",
-                list.display()
-            )));
-        }
-        Ok(Self {
-            frames,
-            next: 0,
-            intrinsics,
-            depth_scale: 5000.0,
-        })
+/// A recorded TUM RGB-D directory as the head camera (see
+/// [`nbv_sim::tum`]): each capture is the next frame, wrapping around.
+impl DepthSource for TumDepthPlayback {
+    fn capture(&mut self) -> Result<(DepthImage, CameraIntrinsics), ExecError> {
+        self.next_frame()
+            .map_err(|e| ExecError::InvalidRequest(e.to_string()))
     }
 
-    /// Number of frames listed.
-    pub fn len(&self) -> usize {
-        self.frames.len()
-    }
-
-    /// Whether no frame is listed (never true after `open`).
-    pub fn is_empty(&self) -> bool {
-        self.frames.is_empty()
-    }
-
-    /// Checks every listed frame's PNG header (16-bit grayscale, at most
-    /// [`MAX_DEPTH_PIXELS`], the intrinsics' size) and the intrinsics,
-    /// without decoding the pixels. The first bad frame is named.
-    pub fn check_frames(&self) -> Result<(), ExecError> {
+    /// The intrinsics, then [`TumDepthPlayback::check_frames`]: every
+    /// frame's header, none consumed.
+    fn check(&mut self) -> Result<(), ExecError> {
         self.intrinsics
             .validate()
             .map_err(|e| ExecError::InvalidRequest(format!("depth intrinsics: {e}")))?;
-        for (k, path) in self.frames.iter().enumerate() {
-            self.open_png(path)
-                .map_err(|e| ExecError::InvalidRequest(format!("frame {k} of depth.txt: {e}")))?;
-        }
-        Ok(())
-    }
-
-    /// Opens a PNG and checks its header (see [`TumDepthPlayback::check_frames`]).
-    fn open_png(
-        &self,
-        path: &Path,
-    ) -> Result<png::Reader<std::io::BufReader<std::fs::File>>, String> {
-        let bad = |e: String| format!("depth image {}: {e}", path.display());
-        let file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
-        let limits = png::Limits {
-            bytes: 2 * MAX_DEPTH_PIXELS + (1 << 20),
-        };
-        let decoder = png::Decoder::new_with_limits(std::io::BufReader::new(file), limits);
-        let reader = decoder.read_info().map_err(|e| bad(e.to_string()))?;
-        let info = reader.info();
-        let (w, h) = (info.width as usize, info.height as usize);
-        if w.saturating_mul(h) > MAX_DEPTH_PIXELS {
-            return Err(bad(format!(
-                "{w}x{h} pixels exceed the limit of {MAX_DEPTH_PIXELS} (MAX_DEPTH_PIXELS)"
-            )));
-        }
-        if info.color_type != png::ColorType::Grayscale || info.bit_depth != png::BitDepth::Sixteen
-        {
-            return Err(bad("expected a 16-bit grayscale PNG".into()));
-        }
-        if (w, h) != (self.intrinsics.width, self.intrinsics.height) {
-            return Err(bad(format!(
-                "{w}x{h} does not match the depth intrinsics' {}x{}",
-                self.intrinsics.width, self.intrinsics.height
-            )));
-        }
-        Ok(reader)
-    }
-
-    fn read(&self, path: &Path) -> Result<DepthImage, ExecError> {
-        let bad =
-            |e: String| ExecError::InvalidRequest(format!("depth image {}: {e}", path.display()));
-        let mut reader = self.open_png(path).map_err(ExecError::InvalidRequest)?;
-        let (w, h) = (self.intrinsics.width, self.intrinsics.height);
-        let mut buf = vec![
-            0u8;
-            reader
-                .output_buffer_size()
-                .ok_or_else(|| bad("image too large".into()))?
-        ];
-        let frame = reader
-            .next_frame(&mut buf)
-            .map_err(|e| bad(e.to_string()))?;
-        let bytes = &buf[..frame.buffer_size()];
-        let data = bytes
-            .chunks_exact(2)
-            .map(|c| (f64::from(u16::from_be_bytes([c[0], c[1]])) / self.depth_scale) as f32)
-            .collect();
-        DepthImage::from_vec(w, h, data).map_err(|e| bad(e.to_string()))
-    }
-}
-
-impl DepthSource for TumDepthPlayback {
-    fn capture(&mut self) -> Result<(DepthImage, CameraIntrinsics), ExecError> {
-        let path = self.frames[self.next % self.frames.len()].clone();
-        self.next = (self.next + 1) % self.frames.len();
-        Ok((self.read(&path)?, self.intrinsics))
-    }
-
-    /// [`TumDepthPlayback::check_frames`]: every frame, none consumed.
-    fn check(&mut self) -> Result<(), ExecError> {
         self.check_frames()
+            .map_err(|e| ExecError::InvalidRequest(e.to_string()))
     }
 }
 
