@@ -93,6 +93,7 @@ mod integrate;
 mod mesh;
 pub mod octomap;
 mod render;
+mod scratch;
 mod volume;
 
 pub use config::TsdfConfig;

@@ -155,7 +155,7 @@ pub struct TsdfVolume {
     /// (occupied or unknown voxels): the jumps of `StopRule::OccupiedOrUnknown`.
     pub(crate) stop_distance: std::sync::OnceLock<Vec<u8>>,
     /// Integration scratch, reused between frames.
-    pub(crate) scratch: crate::integrate::IntegrateScratch,
+    pub(crate) scratch: crate::scratch::IntegrateScratch,
 }
 
 impl TsdfVolume {
