@@ -1,5 +1,5 @@
 //! The `nao_real` example against the fake NAOqi (real libqi, see
-//! nbv-nao/tests/fake_naoqi), as a new user runs it: bad
+//! nbv-qi/tests/fake_naoqi), as a new user runs it: bad
 //! settings are refused naming the option with nothing sent to the robot;
 //! a fall on a walk ends the run with a fault, exit status 3, the report
 //! and mesh written, the motion stopped and the robot resting.
@@ -9,7 +9,7 @@
 //! and pass, unless `NBV_REQUIRE_QI=1`.
 #![allow(clippy::unwrap_used)]
 
-#[path = "../nbv-nao/tests/fake_naoqi/mod.rs"]
+#[path = "../nbv-qi/tests/fake_naoqi/mod.rs"]
 mod fake;
 
 use serde_json::Value as Json;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set-up for the qi client tests: a Python venv with libqi (PyPI `qi` 3.1.5,
-# the library NAOqi runs on) for the fake NAOqi of nbv-nao/tests/fake_naoqi.
-# Idempotent; run from the repo root. Afterwards `cargo test -p nbv-nao`
+# the library NAOqi runs on) for the fake NAOqi of nbv-qi/tests/fake_naoqi.
+# Idempotent; run from the repo root. Afterwards `cargo test -p nbv-qi -p nbv-nao`
 # runs the qi integration tests against it (NBV_REQUIRE_QI=1 makes a missing
 # venv a test failure instead of a skip).
 set -euo pipefail

@@ -5,7 +5,7 @@
 
 #[path = "executor_common/mod.rs"]
 mod common;
-#[path = "fake_naoqi/mod.rs"]
+#[path = "../../nbv-qi/tests/fake_naoqi/mod.rs"]
 mod fake;
 
 use common::{library, write_depth_png};

@@ -1,13 +1,13 @@
 //! Fuzzes the qi message framing and the signature-driven value decoder.
 //!
-//! Run with `cargo +nightly fuzz run qi_decode` from `nbv-nao/` (the stable
-//! property test `nbv-nao/tests/qi_decode_fuzz.rs` covers the same entry
+//! Run with `cargo +nightly fuzz run qi_decode` from `nbv-qi/` (the stable
+//! property test `nbv-qi/tests/qi_decode_fuzz.rs` covers the same entry
 //! points, with an allocation bound).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use nbv_nao::qi::meta::META_OBJECT_SIGNATURE;
-use nbv_nao::qi::{Message, Signature, Value};
+use nbv_qi::meta::META_OBJECT_SIGNATURE;
+use nbv_qi::{Message, Signature, Value};
 
 const SIGNATURES: &[&str] = &[
     "m",

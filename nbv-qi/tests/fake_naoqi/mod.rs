@@ -39,27 +39,27 @@ pub fn qi_available(test: &str) -> bool {
     false
 }
 
-/// The nbv-nao package directory: the harness is also included by the
-/// facade's tests (`CARGO_MANIFEST_DIR` is then the workspace root).
-fn nao_dir() -> PathBuf {
+/// The nbv-qi package directory: the harness is also included by
+/// nbv-nao's and the facade's tests (`CARGO_MANIFEST_DIR` is then
+/// `nbv-nao/` or the workspace root).
+fn qi_dir() -> PathBuf {
     let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    if here.join("tests/fake_naoqi/fake_naoqi.py").exists() {
-        here
-    } else {
-        here.join("nbv-nao")
-    }
+    [here.clone(), here.join("nbv-qi"), here.join("../nbv-qi")]
+        .into_iter()
+        .find(|d| d.join("tests/fake_naoqi/fake_naoqi.py").exists())
+        .unwrap_or(here)
 }
 
 fn python() -> Option<PathBuf> {
     if let Ok(p) = std::env::var("NBV_QI_PYTHON") {
         return Some(PathBuf::from(p));
     }
-    let p = nao_dir().join("../.venv-qi/bin/python");
+    let p = qi_dir().join("../.venv-qi/bin/python");
     p.exists().then_some(p)
 }
 
 fn script() -> PathBuf {
-    nao_dir().join("tests/fake_naoqi/fake_naoqi.py")
+    qi_dir().join("tests/fake_naoqi/fake_naoqi.py")
 }
 
 /// A port that was free a moment ago.

@@ -5,7 +5,7 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum QiError {
-    /// A [`crate::qi::ClientConfig`] value out of range.
+    /// A [`crate::ClientConfig`] value out of range.
     #[error("invalid qi client configuration: {field} = {value}: {reason}")]
     InvalidConfig {
         /// The field (`call_timeout_s`, ...).

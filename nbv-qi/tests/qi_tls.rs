@@ -18,8 +18,8 @@
 #[path = "fake_naoqi/mod.rs"]
 mod fake;
 
-use nbv_nao::qi::message::{ACTION_AUTHENTICATE, SERVICE_SERVER};
-use nbv_nao::qi::{
+use nbv_qi::message::{ACTION_AUTHENTICATE, SERVICE_SERVER};
+use nbv_qi::{
     ClientConfig, Message, MessageType, QiError, Session, Signature, TlsVerification, Value,
 };
 use std::net::TcpListener;

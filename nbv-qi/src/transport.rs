@@ -177,8 +177,8 @@ fn tls_open(
     let _ = (tls.verification, tls.server_name);
     Err(QiError::Tls {
         url: ep.to_string(),
-        reason: "this build has no TLS support; rebuild with the cargo feature `tls` of nbv-nao \
-                 (the facade forwards it: `cargo run --features tls --example qicli`)"
+        reason: "this build has no TLS support; rebuild with the cargo feature `tls` of nbv-qi \
+                 (nbv-nao and the facade forward it: `cargo run -p nbv-qi --features tls --example qicli`)"
             .into(),
     })
 }

@@ -5,7 +5,7 @@
 #[path = "fake_naoqi/mod.rs"]
 mod fake;
 
-use nbv_nao::qi::{ClientConfig, Session, Signature, Value};
+use nbv_qi::{ClientConfig, Session, Signature, Value};
 
 fn session(test: &str) -> Option<(fake::FakeNaoqi, Session)> {
     let f = fake::FakeNaoqi::start(test)?;

@@ -1,11 +1,11 @@
 //! Property test of the qi decoders against hostile bytes (the stable-Rust
-//! companion of the cargo-fuzz target in `nbv-nao/fuzz`): random and mutated
+//! companion of the cargo-fuzz target in `nbv-qi/fuzz`): random and mutated
 //! messages and payloads never panic, and decoding allocates at most a
 //! linear amount of memory in the input size, whatever the length fields say.
 #![allow(clippy::unwrap_used)]
 
-use nbv_nao::qi::meta::META_OBJECT_SIGNATURE;
-use nbv_nao::qi::{Message, Signature, Value};
+use nbv_qi::meta::META_OBJECT_SIGNATURE;
+use nbv_qi::{Message, Signature, Value};
 use proptest::prelude::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -108,7 +108,7 @@ fn seeds() -> Vec<(Vec<u8>, usize)> {
     v.push((nested.to_bytes(&Signature::Dynamic).unwrap(), 0));
     let msg = Message::new(
         3,
-        nbv_nao::qi::MessageType::Reply,
+        nbv_qi::MessageType::Reply,
         0,
         (1, 1, 100),
         v[1].0.clone(),
@@ -172,7 +172,7 @@ fn huge_counts_and_voids_are_refused_cheaply() {
     }
     assert!(Value::from_bytes(&quad, &Signature::Dynamic).is_err());
     // and the header's size field is checked against the limit
-    let mut h = Message::new(1, nbv_nao::qi::MessageType::Reply, 0, (0, 0, 0), vec![])
+    let mut h = Message::new(1, nbv_qi::MessageType::Reply, 0, (0, 0, 0), vec![])
         .unwrap()
         .to_bytes();
     h[8..12].copy_from_slice(&u32::MAX.to_le_bytes());

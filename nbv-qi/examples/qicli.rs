@@ -8,7 +8,7 @@
 //! qicli --url tcp://127.0.0.1:9559 call ALRobotPosture.goToPosture '["StandInit", 0.5]'
 //! ```
 //!
-//! NAOqi 2.9 (TLS, feature `tls`: `cargo run --features tls --example qicli`):
+//! NAOqi 2.9 (TLS, feature `tls`: `cargo run -p nbv-qi --features tls --example qicli`):
 //!
 //! ```text
 //! qicli --url tcps://NAO_IP:9503 --user nao --token PASSWORD --tls-ca nao-cert.pem services
@@ -27,7 +27,7 @@
 //! the message on stderr.
 
 use clap::{Parser, Subcommand};
-use nbv::nao::qi::{ClientConfig, QiError, Session, TlsVerification};
+use nbv_qi::{ClientConfig, QiError, Session, TlsVerification};
 use std::io::Write;
 use std::process::ExitCode;
 use std::time::Duration;

@@ -6,7 +6,7 @@
 #[path = "fake_naoqi/mod.rs"]
 mod fake;
 
-use nbv_nao::qi::{ClientConfig, QiError, Session, Value};
+use nbv_qi::{ClientConfig, QiError, Session, Value};
 use std::time::{Duration, Instant};
 
 fn config() -> ClientConfig {
