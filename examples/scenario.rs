@@ -25,7 +25,7 @@ mod progress;
 use clap::{Parser, ValueEnum};
 use nbv::core::Behavior;
 use nbv::mesh_render::fig12_png;
-use nbv::report_table::{paper_row, render_table_beside_paper, table_rows, TableColumn};
+use nbv::report_table::{column, paper_row, render_table_beside_paper, table_rows, TableColumn};
 use nbv::scenario::{
     load_robot, load_scene, run_scenario, write_pictures, Method, ScenarioOptions,
 };
@@ -240,7 +240,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let summary: Vec<serde_json::Value> = runs
         .iter()
         .map(|(m, r)| {
-            let col = [TableColumn::from_run(*m, r)];
+            let col = [column(*m, r)];
             let rows = table_rows(&col);
             let ours: serde_json::Map<String, serde_json::Value> = rows
                 .iter()
@@ -272,10 +272,8 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         args.out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?,
     )?;
-    let columns: Vec<(Method, TableColumn<'_>)> = runs
-        .iter()
-        .map(|(m, r)| (*m, TableColumn::from_run(*m, r)))
-        .collect();
+    let columns: Vec<(Method, TableColumn<'_>)> =
+        runs.iter().map(|(m, r)| (*m, column(*m, r))).collect();
     print!("{}", render_table_beside_paper(&columns));
     println!("paper: Table II (Scenario 1, real NAO; robot times in seconds), NBV counts and termination from Section IV-B's text");
     Ok(())

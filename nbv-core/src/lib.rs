@@ -16,6 +16,9 @@
 //! | [`MotionExecutor`] | CheckMovPrimitiveCollisions, PlanWalkTo, WalkTo, ExecuteMovPrimitive, Observation, InitialScan | the robot |
 //! | [`Localizer`] | motion capture / odometry | sensor and feet poses |
 //!
+//! A run's [`RunReport`] summarises as the paper's Table II
+//! ([`report_table`]).
+//!
 //! ## Frames and units
 //!
 //! World W: on the ground, z up (REP-103). Feet frame F: midpoint between the
@@ -33,6 +36,7 @@ pub mod error;
 pub mod geom;
 pub mod grid;
 pub mod planner;
+pub mod report_table;
 pub mod traits;
 pub mod voxel;
 
