@@ -201,6 +201,51 @@ impl FeetPose {
     pub fn distance(&self, other: &FeetPose) -> f64 {
         (self.x - other.x).hypot(self.y - other.y)
     }
+
+    /// `other`, given in this pose's frame, in the world: the planar
+    /// composition `self * other` (heading wrapped to `(-pi, pi]`).
+    pub fn compose(&self, other: &FeetPose) -> FeetPose {
+        let (s, c) = self.theta.sin_cos();
+        FeetPose::new(
+            self.x + c * other.x - s * other.y,
+            self.y + s * other.x + c * other.y,
+            wrap_angle(self.theta + other.theta),
+        )
+    }
+
+    /// `other` expressed in this pose's frame: `self^-1 * other`, the
+    /// inverse of [`FeetPose::compose`] (`a.compose(&a.relative(&b)) == b`
+    /// up to rounding and heading wrap).
+    pub fn relative(&self, other: &FeetPose) -> FeetPose {
+        let (s, c) = self.theta.sin_cos();
+        let (dx, dy) = (other.x - self.x, other.y - self.y);
+        FeetPose::new(
+            c * dx + s * dy,
+            -s * dx + c * dy,
+            wrap_angle(other.theta - self.theta),
+        )
+    }
+
+    /// The planar part of a 3D pose: its translation's x and y and the
+    /// heading of its x axis projected on the ground (a sole or feet frame
+    /// from forward kinematics; the inverse of [`FeetPose::to_isometry`]
+    /// for a pose without roll and pitch).
+    pub fn from_isometry(iso: &Isometry3<f64>) -> FeetPose {
+        let x = iso.rotation * Vector3::x();
+        FeetPose::new(iso.translation.x, iso.translation.y, x.y.atan2(x.x))
+    }
+
+    /// The pose halfway between `self` and `other`: the mean position and
+    /// the heading halfway along the shorter turn (the feet frame of two
+    /// sole poses).
+    pub fn midpoint(&self, other: &FeetPose) -> FeetPose {
+        let d = wrap_angle(other.theta - self.theta);
+        FeetPose::new(
+            0.5 * (self.x + other.x),
+            0.5 * (self.y + other.y),
+            wrap_angle(self.theta + 0.5 * d),
+        )
+    }
 }
 
 /// Wraps an angle to `(-pi, pi]`.
@@ -224,6 +269,43 @@ pub fn isometry_is_finite(iso: &Isometry3<f64>) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    fn close(a: &FeetPose, b: &FeetPose) -> bool {
+        (a.x - b.x).abs() < 1e-9
+            && (a.y - b.y).abs() < 1e-9
+            && wrap_angle(a.theta - b.theta).abs() < 1e-9
+    }
+
+    proptest! {
+        /// The planar operations agree with nalgebra's 3D isometries of the
+        /// same poses (composition, inverse), and relative inverts compose.
+        #[test]
+        fn planar_operations_agree_with_isometries(
+            ax in -5.0..5.0f64, ay in -5.0..5.0f64, at in -7.0..7.0f64,
+            bx in -5.0..5.0f64, by in -5.0..5.0f64, bt in -7.0..7.0f64,
+        ) {
+            let (a, b) = (FeetPose::new(ax, ay, at), FeetPose::new(bx, by, bt));
+            let (ia, ib) = (a.to_isometry(), b.to_isometry());
+            prop_assert!(close(&a.compose(&b), &FeetPose::from_isometry(&(ia * ib))));
+            prop_assert!(close(&a.relative(&b), &FeetPose::from_isometry(&(ia.inverse() * ib))));
+            prop_assert!(close(&a.compose(&a.relative(&b)), &b));
+            prop_assert!(close(&FeetPose::from_isometry(&ia), &a));
+            let m = a.midpoint(&b);
+            prop_assert!((m.distance(&a) - m.distance(&b)).abs() < 1e-9);
+            prop_assert!((wrap_angle(m.theta - a.theta).abs() - wrap_angle(b.theta - m.theta).abs()).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn midpoint_turns_the_short_way() {
+        let a = FeetPose::new(0.0, 0.0, 3.0);
+        let b = FeetPose::new(2.0, 0.0, -3.0);
+        let m = a.midpoint(&b);
+        assert!((m.x - 1.0).abs() < 1e-12 && m.y.abs() < 1e-12);
+        // 3 and -3 rad are 0.283 rad apart across pi, not 6 rad through 0
+        assert!((m.theta.abs() - std::f64::consts::PI).abs() < 1e-9, "{m:?}");
+    }
 
     #[test]
     fn ray_box_interval_matches_hand_computation() {

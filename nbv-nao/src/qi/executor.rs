@@ -42,8 +42,7 @@ use crate::model::NaoModel;
 use crate::qi::{QiError, ServiceProxy, Session, Value};
 use crate::reach::{NaoPlan, NaoReachability};
 use crate::sweep::HeadSweep;
-use nalgebra::{Isometry3, Point2, Vector3};
-use nbv_core::geom::wrap_angle;
+use nalgebra::{Isometry3, Point2};
 use nbv_core::{
     CameraIntrinsics, Candidate, DepthFrame, DepthImage, ExecError, ExecutionReport, FeetPose,
     FreeRegion, LocalizationError, Localizer, MotionExecutor, PlanAttempt, PlanningContext, Stamp,
@@ -253,30 +252,6 @@ fn f32s(xs: impl IntoIterator<Item = f64>) -> Value {
     Value::List(xs.into_iter().map(|x| Value::Float(x as f32)).collect())
 }
 
-fn compose(a: &FeetPose, b: &FeetPose) -> FeetPose {
-    let (s, c) = a.theta.sin_cos();
-    FeetPose::new(
-        a.x + c * b.x - s * b.y,
-        a.y + s * b.x + c * b.y,
-        wrap_angle(a.theta + b.theta),
-    )
-}
-
-fn relative(from: &FeetPose, to: &FeetPose) -> FeetPose {
-    let (s, c) = from.theta.sin_cos();
-    let (dx, dy) = (to.x - from.x, to.y - from.y);
-    FeetPose::new(
-        c * dx + s * dy,
-        -s * dx + c * dy,
-        wrap_angle(to.theta - from.theta),
-    )
-}
-
-fn planar(iso: &Isometry3<f64>) -> FeetPose {
-    let x = iso.rotation * Vector3::x();
-    FeetPose::new(iso.translation.x, iso.translation.y, x.y.atan2(x.x))
-}
-
 /// Odometry of a NAO as a [`Localizer`]: `getRobotPosition(true)` mapped into
 /// the world by the pose the robot had when the odometry was anchored, and
 /// the camera pose from `getAngles` through the model's kinematics.
@@ -305,10 +280,7 @@ impl NaoqiOdometry {
         now_in_world: FeetPose,
     ) -> Result<Self, ExecError> {
         let odom = Self::raw(&motion)?;
-        let origin = compose(
-            &now_in_world,
-            &relative(&odom, &FeetPose::new(0.0, 0.0, 0.0)),
-        );
+        let origin = now_in_world.compose(&odom.relative(&FeetPose::new(0.0, 0.0, 0.0)));
         Ok(Self {
             joint_names: model.robot.joint_names().to_vec(),
             motion,
@@ -333,7 +305,7 @@ impl NaoqiOdometry {
 
     /// The feet pose in the world now.
     pub fn feet(&self) -> Result<FeetPose, ExecError> {
-        Ok(compose(&self.origin, &Self::raw(&self.motion)?))
+        Ok(self.origin.compose(&Self::raw(&self.motion)?))
     }
 
     /// The measured joint angles, in the model's joint order.
@@ -886,8 +858,8 @@ impl<D: DepthSource> NaoqiExecutor<D> {
         match self.config.walk {
             WalkMode::FootSteps => {
                 let (l0, r0) = self.model.standing_soles();
-                let mut left = compose(&feet, &planar(&l0));
-                let mut right = compose(&feet, &planar(&r0));
+                let mut left = feet.compose(&FeetPose::from_isometry(&l0));
+                let mut right = feet.compose(&FeetPose::from_isometry(&r0));
                 let mut legs = Vec::with_capacity(steps.len());
                 let mut rel = Vec::with_capacity(steps.len());
                 for s in steps {
@@ -895,7 +867,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
                         Leg::Left => ("LLeg", right),
                         Leg::Right => ("RLeg", left),
                     };
-                    let r = relative(&support, &s.pose);
+                    let r = support.relative(&s.pose);
                     legs.push(Value::str(leg));
                     rel.push(f32s([r.x, r.y, r.theta]));
                     match s.leg {
@@ -923,7 +895,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
                 Ok((total, steps.len()))
             }
             WalkMode::MoveTo => {
-                let r = relative(&feet, &plan.feet_goal);
+                let r = feet.relative(&plan.feet_goal);
                 let total = steps.len() as f64 * self.config.step_duration;
                 let to = self.timeout(total);
                 self.command(
@@ -1129,19 +1101,6 @@ impl<D: DepthSource> NaoqiExecutor<D> {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn relative_inverts_compose() {
-        let a = FeetPose::new(0.3, -0.2, 0.7);
-        let b = FeetPose::new(-0.1, 0.05, -0.4);
-        let c = compose(&a, &b);
-        let r = relative(&a, &c);
-        assert!(
-            (r.x - b.x).abs() < 1e-12
-                && (r.y - b.y).abs() < 1e-12
-                && (r.theta - b.theta).abs() < 1e-12
-        );
-    }
 
     #[test]
     fn config_defaults_match_the_simulated_nao() {
