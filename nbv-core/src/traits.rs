@@ -40,6 +40,22 @@ pub trait VolumeMap: Sync {
     fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError>;
     /// Casts `ray` up to `max_range` metres with the given stop rule.
     fn cast(&self, ray: &Ray, max_range: f64, stop: &StopRule<'_>) -> RayHit;
+    /// Whether a ray from `origin` that reaches any point within `radius`
+    /// metres of `center` has stopped under [`StopRule::OccupiedOrUnknown`]
+    /// (at an occupied or unknown voxel) or left the map before it, so that
+    /// the [`RayHit::distance`] of [`Self::cast`] is at most the ray
+    /// parameter of that point (with a margin for the traversal's
+    /// rounding). Admissible bounds of the EXPLORATION gain are built on
+    /// it. `false` is always a correct answer (the default: nothing known).
+    fn stops_every_ray_within(
+        &self,
+        origin: Point3<f64>,
+        center: Point3<f64>,
+        radius: f64,
+    ) -> bool {
+        let _ = (origin, center, radius);
+        false
+    }
     /// M2D, MU, their frontier and M2D^e (Section III-C, III-E).
     fn ground_maps(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError>;
     /// M'3D: the collision grid at `p.cell` over `[z_min, z_max]` (Section III-E).

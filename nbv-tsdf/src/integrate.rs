@@ -114,6 +114,7 @@ impl TsdfVolume {
         // Every path from here changes the map (or leaves it as it was).
         self.distance = std::sync::OnceLock::new();
         self.stop_distance = std::sync::OnceLock::new();
+        self.free_blocks = std::sync::OnceLock::new();
 
         // Effective depth image.
         let carve = if self.cfg.carve_free_space {

@@ -93,6 +93,7 @@ mod integrate;
 mod mesh;
 pub mod octomap;
 mod render;
+mod stopped;
 mod volume;
 
 pub use config::TsdfConfig;

@@ -154,6 +154,10 @@ pub struct TsdfVolume {
     /// The same field to the nearest block that is not wholly empty
     /// (occupied or unknown voxels): the jumps of `StopRule::OccupiedOrUnknown`.
     pub(crate) stop_distance: std::sync::OnceLock<Vec<u8>>,
+    /// Per block coordinate, whether the block holds an empty voxel (module
+    /// `stopped`), computed on first use after a change and cleared by
+    /// every change.
+    pub(crate) free_blocks: std::sync::OnceLock<Vec<bool>>,
     /// Integration scratch, reused between frames.
     pub(crate) scratch: crate::integrate::IntegrateScratch,
 }
@@ -208,6 +212,7 @@ impl TsdfVolume {
             blocks: Vec::new(),
             distance: std::sync::OnceLock::new(),
             stop_distance: std::sync::OnceLock::new(),
+            free_blocks: std::sync::OnceLock::new(),
             block_coord: Vec::new(),
             scratch: Default::default(),
         })
@@ -240,6 +245,7 @@ impl TsdfVolume {
             + self.sub_summary.capacity() * 2
             + self.distance.get().map_or(0, |d| d.capacity())
             + self.stop_distance.get().map_or(0, |d| d.capacity())
+            + self.free_blocks.get().map_or(0, |d| d.capacity())
             + self.blocks.capacity() * std::mem::size_of::<Box<Block>>()
             + self.blocks.len() * std::mem::size_of::<Block>()
             + self.block_coord.capacity() * 4
@@ -377,6 +383,7 @@ impl TsdfVolume {
         self.set_summary(b, sum);
         self.distance = std::sync::OnceLock::new();
         self.stop_distance = std::sync::OnceLock::new();
+        self.free_blocks = std::sync::OnceLock::new();
         self.update_super(bc);
         true
     }
@@ -609,6 +616,15 @@ impl VolumeMap for TsdfVolume {
     /// voxels whose centres are inside the sphere, widened by 0.05 voxel.
     fn unknown_cover(&self, sphere: &nbv_core::Sphere, out: &mut Vec<nbv_core::Aabb>) {
         self.unknown_cover_impl(sphere, out)
+    }
+
+    fn stops_every_ray_within(
+        &self,
+        origin: Point3<f64>,
+        center: Point3<f64>,
+        radius: f64,
+    ) -> bool {
+        self.stops_every_ray_within_impl(origin, center, radius)
     }
 }
 

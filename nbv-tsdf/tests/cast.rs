@@ -447,3 +447,66 @@ fn cast_partial_jump_never_goes_back() {
         "{hit:?} vs {expected:?}"
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+    /// `stops_every_ray_within` is admissible: when it holds for a ball
+    /// that a ray passes through at parameter `t`, the EXPLORATION-rule
+    /// cast has stopped (or left the map) by `t`.
+    #[test]
+    fn a_ball_that_stops_every_ray_is_never_passed(
+        m in 0usize..8,
+        ox in -0.8..0.8f64, oy in -0.7..0.7f64, oz in -0.3..0.9f64,
+        dx in component(), dy in component(), dz in component(),
+        t in 0.0..1.5f64,
+        radius in 0.0..0.1f64,
+        jx in -1.0..1.0f64, jy in -1.0..1.0f64, jz in -1.0..1.0f64,
+    ) {
+        let dir = Vector3::new(dx, dy, dz);
+        prop_assume!(dir.norm() > 1e-3);
+        let map = &maps()[m];
+        let ray = Ray::new(Point3::new(ox, oy, oz), dir).unwrap();
+        // A centre within `radius` of the ray's point at `t`.
+        let j = Vector3::new(jx, jy, jz);
+        let off = if j.norm() > 1.0 { j / j.norm() } else { j } * radius;
+        let center = ray.at(t) + off;
+        if map.stops_every_ray_within(ray.origin, center, radius) {
+            let hit = map.cast(&ray, 3.0, &StopRule::OccupiedOrUnknown);
+            prop_assert!(hit.distance <= t + 1e-6, "{:?} passed the ball at t = {}", hit, t);
+        }
+    }
+}
+
+/// The test above is not vacuous: on the random maps it holds for many
+/// balls (never one whose centre is empty) and fails for many.
+#[test]
+fn balls_that_stop_every_ray_are_found_and_refused() {
+    let (mut yes, mut no) = (0, 0);
+    for map in maps() {
+        let b = map.bounds();
+        for k in 0..400 {
+            let f = |a: usize| (k * (7 + 3 * a) % 97) as f64 / 97.0;
+            let p = Point3::new(
+                b.min.x + f(0) * (b.max.x - b.min.x),
+                b.min.y + f(1) * (b.max.y - b.min.y),
+                b.min.z + f(2) * (b.max.z - b.min.z),
+            );
+            let s = map.stops_every_ray_within(p, p, 0.01);
+            if s {
+                yes += 1;
+                assert_ne!(map.state(p), VoxelState::Empty, "{p:?}");
+            } else {
+                no += 1;
+            }
+        }
+    }
+    assert!(
+        yes > 100 && no > 100,
+        "{yes} balls stop every ray, {no} do not"
+    );
+    // Outside the map a ray from inside has left it, one from outside may
+    // yet enter.
+    let (far, inside) = (Point3::new(10.0, 0.0, 0.0), Point3::new(0.0, 0.0, 0.3));
+    assert!(maps()[0].stops_every_ray_within(inside, far, 0.5));
+    assert!(!maps()[0].stops_every_ray_within(far + Vector3::x(), far, 0.5));
+}

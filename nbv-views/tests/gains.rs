@@ -805,3 +805,74 @@ fn target_bounds_are_admissible_and_informative() {
     };
     check(&cluttered(), &poi2, "cluttered, dense");
 }
+
+/// EXPLORATION bounds (tiles of rays, `VolumeMap::stops_every_ray_within`)
+/// are admissible on a TSDF map at two voxel sizes, with the robot where
+/// unknown space matters, and informative: many below half the trivial
+/// bound `pixels * weight * max_range^2`.
+#[test]
+fn exploration_bounds_are_admissible_and_informative() {
+    let (poi, _, _) = paper_gain_and_plain_cast();
+    let bounds = aabb([0.6, -0.8, -0.1], [2.4, 0.8, 1.0]);
+    for vs in [0.04, 0.02] {
+        let mut tsdf =
+            nbv_tsdf::TsdfVolume::new(nbv_tsdf::TsdfConfig::with_bounds(bounds, vs, 3.0)).unwrap();
+        let d = tsdf.dims();
+        for k in 0..d[2] {
+            for j in 0..d[1] {
+                for i in 0..d[0] {
+                    let c = tsdf.voxel_center(i as i64, j as i64, k as i64);
+                    let v = match mostly_observed(&c) {
+                        VoxelState::Unknown => continue,
+                        VoxelState::Occupied => nbv_tsdf::Voxel {
+                            tsdf: -1000,
+                            weight: 1,
+                        },
+                        VoxelState::Empty => nbv_tsdf::Voxel {
+                            tsdf: 1000,
+                            weight: 1,
+                        },
+                    };
+                    tsdf.set_voxel(i, j, k, v);
+                }
+            }
+        }
+        let params = GroundMapParams::default();
+        let ground = tsdf.ground_maps(&params).unwrap();
+        let collision = tsdf.collision_grid(&params).unwrap();
+        let ctx = PlanningContext {
+            map: &tsdf,
+            poi: &poi,
+            feet: FeetPose::new(1.0, 0.0, 0.0),
+            ground: &ground,
+            collision: &collision,
+            ground_params: &params,
+        };
+        let cfg = GainConfig {
+            width: 64,
+            height: 48,
+            ..Default::default()
+        };
+        let gain = RayCastGain::new(cfg).unwrap();
+        let views = varied_views(&poi, 150);
+        let (mut g, mut b) = (Vec::new(), Vec::new());
+        gain.evaluate(&ctx, Behavior::Exploration, &views, &mut g);
+        gain.bounds(&ctx, Behavior::Exploration, &views, &mut b);
+        assert_eq!(b.len(), views.len());
+        let trivial = (64 * 48) as f64 * cfg.pixel_weight() * cfg.max_range.powi(2);
+        let (mut scoring, mut tight) = (0, 0);
+        for (i, (&g, &b)) in g.iter().zip(&b).enumerate() {
+            assert!(
+                b.is_finite() && b >= g,
+                "voxel {vs}: view {i}: bound {b} < gain {g}"
+            );
+            scoring += usize::from(g > 0.0);
+            tight += usize::from(b < 0.5 * trivial);
+        }
+        assert!(scoring > 20, "voxel {vs}: {scoring} views score");
+        assert!(
+            tight > 30,
+            "voxel {vs}: {tight} bounds below half the trivial one"
+        );
+    }
+}

@@ -121,6 +121,29 @@ pub(crate) struct RayTable {
     /// measures nothing, metres.
     pub(crate) near: Vec<f64>,
     pub(crate) weight: f64,
+    /// The image in tiles of [`TILE`] x [`TILE`] pixels (smaller at the
+    /// right and bottom edges), for the EXPLORATION bound.
+    pub(crate) tiles: Vec<Tile>,
+}
+
+/// Pixels along a tile's edge.
+pub(crate) const TILE: usize = 4;
+
+/// A tile of the virtual image: the unit direction at its centre (camera
+/// frame) and how far its pixels' unit rays are from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Tile {
+    /// Unit direction, camera frame.
+    pub(crate) dir: Vector3<f64>,
+    /// The largest `|d - dir|` over the tile's unit pixel directions `d`:
+    /// at ray parameter `t` every pixel's ray is within `t * chord` of the
+    /// centre ray's point.
+    pub(crate) chord: f64,
+    /// Pixels in the tile.
+    pub(crate) pixels: usize,
+    /// The smallest [`RayTable::near`] of the tile's pixels, metres: a ray
+    /// of the tile that stops nearer scores nothing.
+    pub(crate) near: f64,
 }
 
 impl RayTable {
@@ -139,12 +162,42 @@ impl RayTable {
             }
         }
         // Unit directions of a pinhole camera have z > 0.
-        let near = dirs.iter().map(|d| config.sensor.min_range / d.z).collect();
+        let near: Vec<f64> = dirs.iter().map(|d| config.sensor.min_range / d.z).collect();
+        let mut tiles = Vec::new();
+        for v0 in (0..k.height).step_by(TILE) {
+            for u0 in (0..k.width).step_by(TILE) {
+                let (u1, v1) = ((u0 + TILE).min(k.width), (v0 + TILE).min(k.height));
+                let pixel = |u: usize, v: usize| dirs[v * k.width + u];
+                let mut sum = Vector3::zeros();
+                for v in v0..v1 {
+                    for u in u0..u1 {
+                        sum += pixel(u, v);
+                    }
+                }
+                let dir = sum.normalize();
+                let mut chord: f64 = 0.0;
+                let mut tile_near = f64::INFINITY;
+                for v in v0..v1 {
+                    for u in u0..u1 {
+                        chord = chord.max((pixel(u, v) - dir).norm());
+                        tile_near = tile_near.min(near[v * k.width + u]);
+                    }
+                }
+                tiles.push(Tile {
+                    dir,
+                    // A relative 1e-9 for the rounding of the norms.
+                    chord: chord * (1.0 + 1e-9),
+                    pixels: (u1 - u0) * (v1 - v0),
+                    near: tile_near,
+                });
+            }
+        }
         Self {
             config,
             dirs,
             near,
             weight: config.pixel_weight(),
+            tiles,
         }
     }
 

@@ -224,6 +224,55 @@ impl RayCastGain {
     }
 }
 
+impl RayCastGain {
+    /// An admissible upper bound of [`Self::exploration_gain`] (see
+    /// [`GainEvaluator::bounds`]), occlusion-aware: per tile of
+    /// [`super::TILE`] x [`super::TILE`] pixels, the first ray parameter `t`
+    /// (a multiple of four voxels) at which
+    /// [`VolumeMap::stops_every_ray_within`] the ball of radius
+    /// `t * chord` around the tile's centre ray: every pixel's ray passes
+    /// through that ball at parameter `t`, so it has stopped (or left the
+    /// map) by then and scores at most `t^2`; `max_range^2` when no such
+    /// `t` is found before `max_range`, and nothing when `t` is nearer than
+    /// every pixel's near limit (`min_range`). One lookup of a few blocks per
+    /// step, no ray cast.
+    fn exploration_bound<M: VolumeMap + ?Sized>(&self, map: &M, view: &Isometry3<f64>) -> f64 {
+        if !isometry_is_finite(view) {
+            return 0.0;
+        }
+        let max_range = self.table.config.max_range;
+        let voxel = map.voxel_size();
+        let step = 4.0 * voxel;
+        let origin = Point3::from(view.translation.vector);
+        let rot = view.rotation.to_rotation_matrix();
+        let mut sum = 0.0;
+        for tile in &self.table.tiles {
+            let dir = rot * tile.dir;
+            let mut reach = max_range;
+            let mut t = step;
+            while t < max_range {
+                if map.stops_every_ray_within(origin, origin + dir * t, t * tile.chord) {
+                    // A tenth of a voxel for the rounding of the traversal's
+                    // distances (f32 grid units).
+                    reach = t + 0.1 * voxel;
+                    break;
+                }
+                t += step;
+            }
+            let reach = reach.min(max_range);
+            // Every ray of the tile stops before its pixel's near limit:
+            // none scores.
+            if reach < tile.near {
+                continue;
+            }
+            sum += tile.pixels as f64 * reach * reach;
+        }
+        // The cast rounds its distances through f32 grid units (a relative
+        // 1e-6 allowed, as for TARGET), and the sums round differently.
+        sum * (1.0 + 1e-6) * (1.0 + 1e-9) * self.table.weight
+    }
+}
+
 /// [`VolumeMap::unknown_cover`] of the POI sphere, and whether projecting
 /// it into each view is worth it; found once for all views of a call.
 struct TargetCover {
@@ -330,8 +379,9 @@ impl<M: VolumeMap + ?Sized> GainEvaluator<M> for RayCastGain {
     }
 
     /// TARGET: the unknown cover's boxes (`VolumeMap::unknown_cover`) projected
-    /// with their farthest distances (no ray cast). EXPLORATION: no bound
-    /// (`+inf`), every gain is computed.
+    /// with their farthest distances (no ray cast). EXPLORATION: per tile of
+    /// pixels, the distance by which `VolumeMap::stops_every_ray_within`
+    /// shows every ray of the tile stopped (no ray cast).
     fn bounds(
         &self,
         ctx: &PlanningContext<'_, M>,
@@ -341,8 +391,7 @@ impl<M: VolumeMap + ?Sized> GainEvaluator<M> for RayCastGain {
     ) {
         match behavior {
             Behavior::Exploration => {
-                bounds.clear();
-                bounds.resize(views.len(), f64::INFINITY);
+                par_gains(views, bounds, |c| self.exploration_bound(ctx.map, &c.view));
             }
             Behavior::Target => {
                 let cover = TargetCover::of(ctx.map, ctx.poi);
