@@ -5,8 +5,9 @@
 //! filtered candidates of that iteration are kept (a gain evaluator that
 //! records them and then evaluates as the paper's), and `RayCastGain`'s
 //! EXPLORATION evaluation of every 10th candidate (160 x 120 rays each) is
-//! timed on that map. Setting it up runs six planner iterations (minutes
-//! on 2 cores). Results: BENCHMARKS.md.
+//! timed on that map, and so are the admissible upper bounds of the same
+//! views' gains (`GainEvaluator::bounds`, no ray cast). Setting it up runs
+//! six planner iterations (minutes on 2 cores). Results: BENCHMARKS.md.
 //!
 //! With `NBV_BENCH_CACHE=DIR` set, the map and candidates are read from
 //! `DIR/scenario1_exploration.{tsdf,json}` when both are there, and written
@@ -111,6 +112,11 @@ fn scenario_cast(c: &mut Criterion) {
     group.bench_function(
         format!("exploration_rule_{}_views/{w}x{h}", sub.len()),
         |b| b.iter(|| gain.evaluate(&ctx, Behavior::Exploration, &sub, &mut gains)),
+    );
+    let mut bounds = Vec::new();
+    group.bench_function(
+        format!("exploration_bounds_{}_views/{w}x{h}", sub.len()),
+        |b| b.iter(|| gain.bounds(&ctx, Behavior::Exploration, &sub, &mut bounds)),
     );
     group.finish();
 }

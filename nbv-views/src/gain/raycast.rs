@@ -53,6 +53,18 @@ use nbv_core::{
 /// `min_range` of a ray again only when the ray scored. The result is the
 /// same as casting every ray to `max_range` (tested).
 ///
+/// Upper bounds for lazy EvaluatePoses ([`GainEvaluator::bounds`], no ray
+/// cast, both admissible, tested): TARGET from the unknown cover's boxes
+/// projected into the view with their farthest distances; EXPLORATION per
+/// 4 x 4 tile of pixels, from the distance by which every ray of the tile
+/// must have stopped ([`VolumeMap::stops_every_ray_within`] along the
+/// tile's centre ray: a ball that meets only non-empty voxels, or lies
+/// outside the map). The EXPLORATION bound does not see whether a ray
+/// stops at an occupied voxel (scoring 0) or an unknown one, so it is
+/// about four times the gain in Scenario 1, which is enough to rule out 16
+/// to 43 % of the candidates in its first three EXPLORATION iterations
+/// (BENCHMARKS.md).
+///
 /// ```
 /// use nbv_views::{GainConfig, RayCastGain};
 /// let gain = RayCastGain::new(GainConfig { width: 80, height: 60, ..Default::default() })?;
