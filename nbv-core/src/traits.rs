@@ -56,6 +56,30 @@ pub trait VolumeMap: Sync {
         let _ = (origin, center, radius);
         false
     }
+    /// The first ray parameter `t` of `step, step + step, ...` (a running
+    /// sum, `t < max`, metres) at which
+    /// [`Self::stops_every_ray_within`]`(origin, origin + dir * t, t *
+    /// chord)` holds, or `None`: a distance by which every ray from
+    /// `origin` that is within `t * chord` of `origin + dir * t` at
+    /// parameter `t` has stopped. A map may skip the parameters at which it
+    /// knows the answer is `false`; the result is that of this loop.
+    fn first_stopping_ball(
+        &self,
+        origin: Point3<f64>,
+        dir: nalgebra::Vector3<f64>,
+        chord: f64,
+        step: f64,
+        max: f64,
+    ) -> Option<f64> {
+        let mut t = step;
+        while t < max {
+            if self.stops_every_ray_within(origin, origin + dir * t, t * chord) {
+                return Some(t);
+            }
+            t += step;
+        }
+        None
+    }
     /// M2D, MU, their frontier and M2D^e (Section III-C, III-E).
     fn ground_maps(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError>;
     /// M'3D: the collision grid at `p.cell` over `[z_min, z_max]` (Section III-E).

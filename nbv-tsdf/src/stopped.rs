@@ -12,7 +12,7 @@
 //! one thread, like the distance fields (module `distance`).
 
 use crate::volume::{TsdfVolume, BLOCK_SHIFT, BLOCK_VOXELS};
-use nbv_core::nalgebra::Point3;
+use nbv_core::nalgebra::{Point3, Vector3};
 
 /// Margin added to the ball's radius, voxels: covers the `f32` rounding of
 /// the traversal (about 1e-4 voxel in a grid of a few thousand voxels)
@@ -80,5 +80,57 @@ impl TsdfVolume {
             }
         }
         true
+    }
+
+    /// [`nbv_core::VolumeMap::first_stopping_ball`]: the provided loop,
+    /// skipping the parameters whose ball centre lies in a wholly empty
+    /// cube of blocks of the stop field (module `distance`): the centre's
+    /// block then holds empty voxels and lies inside the grid, so
+    /// [`Self::stops_every_ray_within_impl`] is `false` there. The centre
+    /// is computed as that method computes it; the result is the loop's.
+    pub(crate) fn first_stopping_ball_impl(
+        &self,
+        origin: Point3<f64>,
+        dir: Vector3<f64>,
+        chord: f64,
+        step: f64,
+        max: f64,
+    ) -> Option<f64> {
+        let inv = 1.0 / self.cfg.voxel_size;
+        let field = self.stop_distance();
+        let dims = [
+            self.dims[0] as i32,
+            self.dims[1] as i32,
+            self.dims[2] as i32,
+        ];
+        // The last wholly empty cube seen, voxels `lo..hi`.
+        let mut cube = ([0.0f64; 3], [0.0f64; 3]);
+        let mut t = step;
+        while t < max {
+            let center = origin + dir * t;
+            let g = (center.coords - self.origin) * inv;
+            let within =
+                |lo: &[f64; 3], hi: &[f64; 3]| (0..3).all(|a| g[a] >= lo[a] && g[a] < hi[a]);
+            if within(&cube.0, &cube.1) {
+                t += step;
+                continue;
+            }
+            let in_grid = (0..3).all(|a| g[a] >= 0.0 && g[a] < self.dims[a] as f64);
+            if in_grid {
+                let b = [0, 1, 2].map(|a| (g[a] as usize >> BLOCK_SHIFT) as i32);
+                let k = field[self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize)];
+                if k >= 1 {
+                    let (lo, hi) = crate::distance::empty_cube(b, k, dims);
+                    cube = (lo.map(f64::from), hi.map(f64::from));
+                    t += step;
+                    continue;
+                }
+            }
+            if self.stops_every_ray_within_impl(origin, center, t * chord) {
+                return Some(t);
+            }
+            t += step;
+        }
+        None
     }
 }

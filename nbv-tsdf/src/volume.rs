@@ -626,6 +626,17 @@ impl VolumeMap for TsdfVolume {
     ) -> bool {
         self.stops_every_ray_within_impl(origin, center, radius)
     }
+
+    fn first_stopping_ball(
+        &self,
+        origin: Point3<f64>,
+        dir: Vector3<f64>,
+        chord: f64,
+        step: f64,
+        max: f64,
+    ) -> Option<f64> {
+        self.first_stopping_ball_impl(origin, dir, chord, step, max)
+    }
 }
 
 #[cfg(test)]

@@ -510,3 +510,35 @@ fn balls_that_stop_every_ray_are_found_and_refused() {
     assert!(maps()[0].stops_every_ray_within(inside, far, 0.5));
     assert!(!maps()[0].stops_every_ray_within(far + Vector3::x(), far, 0.5));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+    /// The TSDF map's `first_stopping_ball` (which skips the stop field's
+    /// empty cubes) gives exactly the provided loop's result.
+    #[test]
+    fn first_stopping_ball_is_the_loop(
+        m in 0usize..8,
+        ox in -0.8..0.8f64, oy in -0.7..0.7f64, oz in -0.3..0.9f64,
+        dx in component(), dy in component(), dz in component(),
+        chord in 0.0..0.05f64,
+        step in 0.005..0.1f64,
+        max in 0.0..3.0f64,
+    ) {
+        let dir = Vector3::new(dx, dy, dz);
+        prop_assume!(dir.norm() > 1e-3);
+        let dir = dir.normalize();
+        let map = &maps()[m];
+        let origin = Point3::new(ox, oy, oz);
+        let mut want = None;
+        let mut t = step;
+        while t < max {
+            if map.stops_every_ray_within(origin, origin + dir * t, t * chord) {
+                want = Some(t);
+                break;
+            }
+            t += step;
+        }
+        let got = map.first_stopping_ball(origin, dir, chord, step, max);
+        prop_assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{:?} vs {:?}", got, want);
+    }
+}

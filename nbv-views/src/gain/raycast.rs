@@ -260,17 +260,11 @@ impl RayCastGain {
         let mut sum = 0.0;
         for tile in &self.table.tiles {
             let dir = rot * tile.dir;
-            let mut reach = max_range;
-            let mut t = step;
-            while t < max_range {
-                if map.stops_every_ray_within(origin, origin + dir * t, t * tile.chord) {
-                    // A tenth of a voxel for the rounding of the traversal's
-                    // distances (f32 grid units).
-                    reach = t + 0.1 * voxel;
-                    break;
-                }
-                t += step;
-            }
+            // A tenth of a voxel for the rounding of the traversal's
+            // distances (f32 grid units).
+            let reach = map
+                .first_stopping_ball(origin, dir, tile.chord, step, max_range)
+                .map_or(max_range, |t| t + 0.1 * voxel);
             let reach = reach.min(max_range);
             // Every ray of the tile stops before its pixel's near limit:
             // none scores.
