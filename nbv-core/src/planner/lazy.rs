@@ -583,6 +583,23 @@ mod tests {
         }
 
         #[test]
+        fn proportional_bounds_with_many_refusals(
+            c in prop::collection::vec((0u32..10_000, 10u32..160, 0u32..10), 1..400),
+            th in 0u32..40,
+            max_checks in 1usize..300,
+        ) {
+            // As RayCastGain's EXPLORATION bounds on Scenario 1: each bound
+            // 1x to 16x its gain, and most of the best candidates refused
+            // (there the 185th in gain order was the first feasible one).
+            let gains: Vec<f64> = c.iter().map(|(g, _, _)| *g as f64 * 100.0).collect();
+            let bounds: Vec<f64> =
+                c.iter().map(|(g, f, _)| *g as f64 * 100.0 * *f as f64 / 10.0).collect();
+            let feasible: Vec<bool> = c.iter().map(|(_, _, r)| *r == 0).collect();
+            let (lazy, eager, _) = both(&gains, &bounds, &feasible, th as f64 * 1000.0, max_checks);
+            same(&lazy, &eager);
+        }
+
+        #[test]
         fn exact_bounds_evaluate_few_candidates(
             gains in prop::collection::vec(0u32..1000, 1..200),
         ) {
