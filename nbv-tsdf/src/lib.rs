@@ -94,6 +94,7 @@ mod mesh;
 pub mod octomap;
 mod render;
 mod scratch;
+mod stopped;
 mod volume;
 
 pub use config::TsdfConfig;

@@ -83,6 +83,7 @@ impl TsdfVolume {
         // Every path from here changes the map (or leaves it as it was).
         self.distance = std::sync::OnceLock::new();
         self.stop_distance = std::sync::OnceLock::new();
+        self.free_blocks = std::sync::OnceLock::new();
         let stats = self.integrate_with(frame, &mut scratch);
         self.scratch = scratch;
         Ok(stats)
