@@ -133,9 +133,12 @@ pub struct FootstepParams {
     /// Further expansions allowed for the anytime refinement once a plan
     /// exists (default 2 000); the best plan found so far is returned.
     pub refine_expansions: usize,
-    /// Wall-time safety cap for one query, seconds (default 5.0). Only a
-    /// guard against pathological inputs: when it fires the result depends
-    /// on the machine's speed, so size `max_expansions` to stop first.
+    /// Wall-time cap for one query, seconds (default infinite: none).
+    /// `max_expansions` bounds every query deterministically; a finite cap
+    /// is a guard a caller may add against pathological inputs, but when it
+    /// fires the result depends on the machine's speed and load, so the same
+    /// seed no longer gives the same run (with 5 s, loaded CI machines
+    /// refused plans an idle one found).
     pub time_cap: f64,
 }
 
@@ -157,7 +160,7 @@ impl Default for FootstepParams {
             weight_decrement: 0.5,
             max_expansions: 200_000,
             refine_expansions: 2_000,
-            time_cap: 5.0,
+            time_cap: f64::INFINITY,
         }
     }
 }
@@ -198,7 +201,13 @@ impl FootstepParams {
         non_negative("step_cost", self.step_cost)?;
         non_negative("turn_cost", self.turn_cost)?;
         positive("weight_decrement", self.weight_decrement)?;
-        positive("time_cap", self.time_cap)?;
+        if self.time_cap.is_nan() || self.time_cap <= 0.0 {
+            return Err(FootstepError::InvalidParams {
+                what: "time_cap",
+                value: self.time_cap,
+                expected: "> 0 seconds (infinite: no cap)",
+            });
+        }
         if !(self.initial_weight.is_finite() && self.initial_weight >= 1.0) {
             return Err(FootstepError::InvalidParams {
                 what: "initial_weight",

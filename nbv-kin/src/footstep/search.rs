@@ -22,7 +22,8 @@
 //!
 //! Budget: the expansion counts `max_expansions` (first plan) and
 //! `refine_expansions` (refinement) make the result a pure function of the
-//! input; the wall-time cap `time_cap` is only a safety net.
+//! input; the wall-time cap `time_cap` (none by default) is an opt-in guard
+//! that makes it depend on the machine.
 
 use super::heuristic::{dijkstra, Item};
 use super::map::FootstepMap;
