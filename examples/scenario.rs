@@ -18,6 +18,14 @@
 //! Table II-like table with the paper's column beside each method's.
 //! `--record FILE.mcap` (with `--features record`) also records the run in
 //! MCAP with Foxglove's schemas (see `nbv::record`).
+//!
+//! Without `--record`, each method's run is saved after the initial scan
+//! and after each iteration in `DIR/<method>/checkpoint/` (see
+//! `nbv::checkpoint`), and each iteration's picture is written as it ends;
+//! `--resume DIR` goes on from there with the options saved in
+//! `DIR/run.json` and ends with the report the uninterrupted run would
+//! have given. `--stop-after N` stops every method after N iterations,
+//! saved, to be resumed later.
 
 #[path = "common/progress.rs"]
 mod progress;
@@ -27,7 +35,8 @@ use nbv::core::Behavior;
 use nbv::mesh_render::fig12_png;
 use nbv::report_table::{paper_row, render_table_beside_paper, table_rows, TableColumn};
 use nbv::scenario::{
-    load_robot, load_scene, run_scenario, write_pictures, Method, ScenarioOptions,
+    load_robot, load_scene, run_scenario_checkpointed, write_pictures, CheckpointedRun,
+    Checkpointing, Method, ScenarioOptions,
 };
 use nbv::tsdf::Crop;
 use nbv::viz::{unknown_svg, UnknownSeries};
@@ -35,7 +44,8 @@ use progress::Progress;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-#[derive(Clone, Copy, Debug, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 enum MethodArg {
     Proposed,
     Standard,
@@ -46,38 +56,96 @@ enum MethodArg {
 #[derive(Parser, Debug)]
 #[command(version, about)]
 struct Args {
-    /// Scene file (TOML, see nbv-sim's README).
+    /// Scene file (TOML, see nbv-sim's README). Required unless --resume.
     #[arg(long)]
-    scene: PathBuf,
-    /// Which method to run.
-    #[arg(long, value_enum, default_value = "both")]
-    method: MethodArg,
-    /// Output directory.
+    scene: Option<PathBuf>,
+    /// Which method to run [default: both].
+    #[arg(long, value_enum)]
+    method: Option<MethodArg>,
+    /// Output directory. Required unless --resume.
+    #[arg(long, conflicts_with = "resume")]
+    out: Option<PathBuf>,
+    /// Seed of every random draw; the same seed gives the same run [default: 1].
+    #[arg(long, allow_negative_numbers = true)]
+    seed: Option<u64>,
+    /// TSDF voxel size, metres [default: 0.011, Table I].
+    #[arg(long, allow_negative_numbers = true)]
+    voxel_size: Option<f64>,
+    /// Scale of the captured depth frames relative to 640 x 480 [default: 1.0].
+    #[arg(long, allow_negative_numbers = true)]
+    capture_scale: Option<f64>,
+    /// Gain image width x height, pixels [default: 160x120].
     #[arg(long)]
-    out: PathBuf,
-    /// Seed of every random draw; the same seed gives the same run.
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
-    seed: u64,
-    /// TSDF voxel size, metres (Table I: 0.011).
-    #[arg(long, default_value_t = 0.011, allow_negative_numbers = true)]
-    voxel_size: f64,
-    /// Scale of the captured depth frames relative to 640 x 480.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    capture_scale: f64,
-    /// Gain image width x height, pixels.
-    #[arg(long, default_value = "160x120")]
-    gain_size: String,
-    /// Most NBV iterations (the core default, `PlannerConfig::max_iterations`).
-    #[arg(long, default_value_t = 30)]
-    max_iterations: usize,
+    gain_size: Option<String>,
+    /// Most NBV iterations [default: 30, `PlannerConfig::max_iterations`].
+    #[arg(long)]
+    max_iterations: Option<usize>,
+    /// Go on with the run saved in this output directory (the `--out` of
+    /// the run cut short), with the options it was started with (saved in
+    /// `DIR/run.json`; options given here must be the same).
+    #[arg(long, value_name = "DIR")]
+    resume: Option<PathBuf>,
+    /// Stop every method after this many iterations in all, saved, to be
+    /// resumed with --resume.
+    #[arg(long)]
+    stop_after: Option<usize>,
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
     /// Record the run in MCAP (Foxglove schemas) to this file; with
     /// `--method both`, one file per method (`FILE` with `_proposed` /
     /// `_standard` before the extension). Needs `--features record`.
+    /// A recorded run is not saved for --resume.
     #[arg(long)]
     record: Option<PathBuf>,
+}
+
+/// The options of a run, as saved in `OUT/run.json` for --resume.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct RunArgs {
+    scene: PathBuf,
+    method: MethodArg,
+    seed: u64,
+    voxel_size: f64,
+    capture_scale: f64,
+    gain_size: String,
+    max_iterations: usize,
+}
+
+impl RunArgs {
+    /// The options given, else those of `saved`, else the defaults.
+    fn resolve(args: &Args, saved: Option<RunArgs>) -> Result<Self, String> {
+        let scene = match (&args.scene, &saved) {
+            (Some(s), _) => s.clone(),
+            (None, Some(r)) => r.scene.clone(),
+            (None, None) => return Err("--scene is required (unless --resume)".into()),
+        };
+        Ok(Self {
+            scene,
+            method: args
+                .method
+                .or(saved.as_ref().map(|r| r.method))
+                .unwrap_or(MethodArg::Both),
+            seed: args.seed.or(saved.as_ref().map(|r| r.seed)).unwrap_or(1),
+            voxel_size: args
+                .voxel_size
+                .or(saved.as_ref().map(|r| r.voxel_size))
+                .unwrap_or(0.011),
+            capture_scale: args
+                .capture_scale
+                .or(saved.as_ref().map(|r| r.capture_scale))
+                .unwrap_or(1.0),
+            gain_size: args
+                .gain_size
+                .clone()
+                .or(saved.as_ref().map(|r| r.gain_size.clone()))
+                .unwrap_or_else(|| "160x120".into()),
+            max_iterations: args
+                .max_iterations
+                .or(saved.as_ref().map(|r| r.max_iterations))
+                .unwrap_or(30),
+        })
+    }
 }
 
 /// The recording file of method `m`.
@@ -93,17 +161,41 @@ fn record_path(base: &std::path::Path, m: Method, both: bool) -> PathBuf {
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    let (w, h) = args
+    let (out, saved) = match (&args.resume, &args.out) {
+        (Some(dir), _) => {
+            if args.record.is_some() {
+                return Err(
+                    "--record cannot be combined with --resume: a recording covers one whole run"
+                        .into(),
+                );
+            }
+            let path = dir.join("run.json");
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                format!(
+                    "{}: {e} (--resume needs the --out folder of a scenario run)",
+                    path.display()
+                )
+            })?;
+            let saved: RunArgs = serde_json::from_str(&text)
+                .map_err(|e| format!("{}: not a scenario run's options: {e}", path.display()))?;
+            (dir.clone(), Some(saved))
+        }
+        (None, Some(out)) => (out.clone(), None),
+        (None, None) => return Err("--out is required (unless --resume)".into()),
+    };
+    let resuming = saved.is_some();
+    let run_args = RunArgs::resolve(&args, saved)?;
+    let (w, h) = run_args
         .gain_size
         .split_once('x')
         .and_then(|(a, b)| Some((a.parse::<usize>().ok()?, b.parse::<usize>().ok()?)))
         .ok_or_else(|| {
             format!(
                 "--gain-size must look like 160x120, got '{}'",
-                args.gain_size
+                run_args.gain_size
             )
         })?;
-    let (scene, world) = load_scene(&args.scene)?;
+    let (scene, world) = load_scene(&run_args.scene)?;
     eprintln!(
         "scene '{}': {} objects, POI r = {} m",
         scene.name,
@@ -119,41 +211,79 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         library.exploration.len(),
         t.elapsed().as_secs_f64()
     );
-    let methods: Vec<Method> = match args.method {
+    let methods: Vec<Method> = match run_args.method {
         MethodArg::Proposed => vec![Method::Proposed],
         MethodArg::Standard => vec![Method::Standard],
         MethodArg::Both => vec![Method::Proposed, Method::Standard],
     };
-    std::fs::create_dir_all(&args.out)?;
+    std::fs::create_dir_all(&out)?;
+    if !resuming {
+        // The scene by its absolute path, so that --resume works from any folder.
+        let mut run_args = run_args.clone();
+        run_args.scene = std::fs::canonicalize(&run_args.scene).unwrap_or(run_args.scene);
+        std::fs::write(
+            out.join("run.json"),
+            serde_json::to_string_pretty(&run_args)?,
+        )?;
+    }
     let mut runs = Vec::new();
+    let mut stopped = Vec::new();
     let mut poi_meshes = Vec::new();
     for m in methods {
         let mut opts = ScenarioOptions {
             method: m,
-            seed: args.seed,
-            voxel_size: args.voxel_size,
-            capture_scale: args.capture_scale,
+            seed: run_args.seed,
+            voxel_size: run_args.voxel_size,
+            capture_scale: run_args.capture_scale,
             gain_size: (w, h),
             ..ScenarioOptions::default()
         };
-        opts.planner.max_iterations = args.max_iterations;
+        opts.planner.max_iterations = run_args.max_iterations;
+        let dir = out.join(m.name());
+        std::fs::create_dir_all(&dir)?;
         let mut progress = Progress {
             bar: None,
             quiet: args.quiet,
             label: m.name().into(),
         };
         let run = match &args.record {
-            None => run_scenario(
-                &scene,
-                world.clone(),
-                model.clone(),
-                library.clone(),
-                &opts,
-                &mut progress,
-            )?,
+            None => {
+                // A method not started before the interruption starts anew.
+                let resume = resuming
+                    && nbv::checkpoint::ScenarioCheckpoint::state_path(&dir.join("checkpoint"))
+                        .exists();
+                let checkpoint = Checkpointing {
+                    dir: dir.clone(),
+                    resume,
+                    stop_after: args.stop_after,
+                };
+                if resume {
+                    eprintln!("[{}] resuming from {}", m.name(), dir.display());
+                }
+                match run_scenario_checkpointed(
+                    &scene,
+                    world.clone(),
+                    model.clone(),
+                    library.clone(),
+                    &opts,
+                    &checkpoint,
+                    &mut progress,
+                )? {
+                    CheckpointedRun::Finished(run) => run,
+                    CheckpointedRun::Stopped { iterations } => {
+                        eprintln!(
+                            "[{}] stopped after {iterations} iterations, saved in {}",
+                            m.name(),
+                            dir.join("checkpoint").display()
+                        );
+                        stopped.push(m);
+                        continue;
+                    }
+                }
+            }
             #[cfg(feature = "record")]
             Some(base) => {
-                let path = record_path(base, m, matches!(args.method, MethodArg::Both));
+                let path = record_path(base, m, run_args.method == MethodArg::Both);
                 let rec = std::cell::RefCell::new(nbv::record::McapRecorder::create(
                     &path,
                     model.clone(),
@@ -182,8 +312,6 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
                 return Err("--record needs the `record` feature: cargo run --release --features record --example scenario -- ...".into());
             }
         };
-        let dir = args.out.join(m.name());
-        std::fs::create_dir_all(&dir)?;
         std::fs::write(
             dir.join("report.json"),
             serde_json::to_string_pretty(&run.report)?,
@@ -194,14 +322,21 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         let poi_mesh = run.map.mesh(Some(Crop::Sphere(scene.poi)));
         poi_mesh.write_ply(dir.join("poi_mesh.ply"))?;
         poi_meshes.push(poi_mesh);
-        let pics = write_pictures(&run, &scene, &dir)?;
-        eprintln!(
-            "[{}] wrote {} in {}",
-            m.name(),
-            pics.len() + 5,
-            dir.display()
-        );
+        // A saved run wrote its pictures as it went; a recorded one now.
+        let pics = if args.record.is_some() {
+            write_pictures(&run, &scene, &dir)?.len()
+        } else {
+            run.report.iterations.len()
+        };
+        eprintln!("[{}] wrote {} in {}", m.name(), pics + 5, dir.display());
         runs.push((m, run));
+    }
+    if !stopped.is_empty() {
+        eprintln!(
+            "stopped before the end; go on with: scenario --resume {}",
+            out.display()
+        );
+        return Ok(());
     }
     let series: Vec<UnknownSeries> = runs
         .iter()
@@ -218,7 +353,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect();
     unknown_svg(
-        &args.out.join("unknown.svg"),
+        &out.join("unknown.svg"),
         &format!("{}: unknown voxels in the POI sphere", scene.name),
         &series,
     )?;
@@ -230,7 +365,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let forward = [dx / h * down.cos(), dy / h * down.cos(), -down.sin()];
     let meshes: Vec<&nbv::tsdf::Mesh> = poi_meshes.iter().collect();
     fig12_png(
-        &args.out.join("fig12.png"),
+        &out.join("fig12.png"),
         &meshes,
         [c.x, c.y, c.z],
         forward,
@@ -269,7 +404,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect();
     std::fs::write(
-        args.out.join("summary.json"),
+        out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?,
     )?;
     let columns: Vec<(Method, TableColumn<'_>)> = runs

@@ -12,6 +12,7 @@ pub use nbv_sim as sim;
 pub use nbv_tsdf as tsdf;
 pub use nbv_views as views;
 
+pub mod checkpoint;
 pub mod image;
 pub mod mesh_render;
 pub mod prelude;

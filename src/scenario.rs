@@ -9,11 +9,12 @@
 //! primitive set and EXPLORATION views with the narrower exploration set;
 //! **standard** uses the head-only standard set for both behaviours.
 
+use crate::checkpoint::{CheckpointError, ScenarioCheckpoint, SceneFingerprint};
 use crate::viz::{top_down_png, TopDownScene, VizError};
 use nbv_core::{
     Behavior, Candidate, DepthFrame, Event, ExecError, ExecutionReport, FeetPose, FreeRegion,
-    GainEvaluator, GroundMaps, MotionExecutor, PlanAttempt, Planner, PlannerConfig, PlannerError,
-    PlannerObserver, PlanningContext, RunReport,
+    GainEvaluator, GroundMaps, IterationRecord, MotionExecutor, PlanAttempt, Planner,
+    PlannerConfig, PlannerError, PlannerObserver, PlannerState, PlanningContext, RunReport,
 };
 use nbv_kin::Configuration;
 use nbv_nao::sim_executor::{SimNaoConfig, SimulatedNao, WalkRecord};
@@ -119,6 +120,9 @@ pub enum ScenarioError {
     /// Pictures.
     #[error(transparent)]
     Viz(#[from] VizError),
+    /// Saving the run after an iteration, or resuming it.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
     /// An option out of range.
     #[error("invalid option: {0}")]
     Option(String),
@@ -127,6 +131,8 @@ pub enum ScenarioError {
 /// What the planner looked at in one iteration (kept for the pictures).
 #[derive(Debug, Clone)]
 pub struct IterationSnapshot {
+    /// The 0-based iteration it is of.
+    pub iteration: usize,
     /// M2D, MU, M2D^e and the frontier.
     pub maps: GroundMaps,
     /// The candidates after FilterPoses.
@@ -141,16 +147,21 @@ struct Recorder<'a> {
     snapshots: Vec<IterationSnapshot>,
     maps: Option<GroundMaps>,
     behavior: Behavior,
+    iteration: usize,
 }
 
 impl PlannerObserver for Recorder<'_> {
     fn on_event(&mut self, event: &Event<'_>) {
         match event {
-            Event::IterationStart { behavior, .. } => self.behavior = *behavior,
+            Event::IterationStart { behavior, index } => {
+                self.behavior = *behavior;
+                self.iteration = *index;
+            }
             Event::Generate2DMap { maps, .. } => self.maps = Some((*maps).clone()),
             Event::EvaluatePoses { candidates, .. } => {
                 if let Some(maps) = self.maps.take() {
                     self.snapshots.push(IterationSnapshot {
+                        iteration: self.iteration,
                         maps,
                         candidates: candidates.to_vec(),
                         behavior: self.behavior,
@@ -171,7 +182,8 @@ pub struct ScenarioRun {
     pub map: TsdfVolume,
     /// The walks the robot made, in order.
     pub walks: Vec<WalkRecord>,
-    /// One snapshot per iteration that evaluated candidates.
+    /// One snapshot per iteration that evaluated candidates (of a resumed
+    /// run: per iteration made after the resume).
     pub snapshots: Vec<IterationSnapshot>,
     /// Number of primitives the TARGET behaviour could use.
     pub target_primitives: usize,
@@ -358,7 +370,9 @@ pub fn run_scenario_with<E: GainEvaluator<TsdfVolume>>(
     gain: E,
     observer: &mut dyn PlannerObserver,
 ) -> Result<ScenarioRun, ScenarioError> {
-    run_tapped(scene, world, model, library, options, gain, observer, None)
+    finished(run_tapped(
+        scene, world, model, library, options, gain, observer, None, None,
+    )?)
 }
 
 /// [`run_scenario`] with a [`FrameTap`] that is also an observer of the
@@ -387,9 +401,109 @@ pub fn run_scenario_recorded<T: FrameTap + PlannerObserver>(
         gain,
         &mut both,
         Some(tap as &RefCell<dyn FrameTap>),
-    )?;
+        None,
+    )
+    .and_then(finished)?;
     tap.borrow_mut().mesh(&run.map.mesh(None));
     Ok(run)
+}
+
+/// Saving a run after each iteration, and resuming it (files and errors
+/// in [`crate::checkpoint`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checkpointing {
+    /// The method's output folder: the run is saved in its `checkpoint/`
+    /// folder after the initial scan and after each iteration, and each
+    /// iteration's picture is written there as `nbv_XX.png`
+    /// ([`write_picture`]) as soon as the iteration ends.
+    pub dir: PathBuf,
+    /// Go on from the run saved in `dir` (it must exist, and be of the same
+    /// scene and options: [`CheckpointError`] otherwise) instead of
+    /// starting anew.
+    pub resume: bool,
+    /// Stop, saved, once this many iterations are done in all (to be
+    /// resumed later); `None` runs to the end.
+    pub stop_after: Option<usize>,
+}
+
+/// How a run with [`Checkpointing`] ended.
+// A `ScenarioRun` is large next to `Stopped`, but a run returns one value
+// once: boxing it would only add a step for every caller.
+#[allow(clippy::large_enum_variant)]
+pub enum CheckpointedRun {
+    /// The run ended as Algorithm 1 ends it.
+    Finished(ScenarioRun),
+    /// The run stopped at [`Checkpointing::stop_after`], saved.
+    Stopped {
+        /// Iterations done.
+        iterations: usize,
+    },
+}
+
+/// [`run_scenario`], saved after the initial scan and after each
+/// iteration into `checkpoint.dir`, or resumed from what is saved there:
+/// a run resumed from any iteration ends with the report of the run made
+/// in one go with the same scene, options and seed (wall times aside),
+/// the same final map and the same walks. The pictures of each
+/// iteration are written as it ends. A resumed run's
+/// [`ScenarioRun::snapshots`] hold the iterations made after the resume.
+pub fn run_scenario_checkpointed(
+    scene: &Scene,
+    world: Arc<World>,
+    model: Arc<NaoModel>,
+    library: Arc<PrimitiveLibrary>,
+    options: &ScenarioOptions,
+    checkpoint: &Checkpointing,
+    observer: &mut dyn PlannerObserver,
+) -> Result<CheckpointedRun, ScenarioError> {
+    let gain = paper_gain(scene, options)?;
+    let mut run = run_tapped(
+        scene,
+        world,
+        model,
+        library,
+        options,
+        gain,
+        observer,
+        None,
+        Some(checkpoint),
+    )?;
+    if let CheckpointedRun::Finished(run) = &mut run {
+        run.warnings.clear();
+    }
+    Ok(run)
+}
+
+/// A run that ran to its end: without checkpoints it cannot stop early.
+fn finished(run: CheckpointedRun) -> Result<ScenarioRun, ScenarioError> {
+    match run {
+        CheckpointedRun::Finished(run) => Ok(run),
+        CheckpointedRun::Stopped { iterations } => Err(ScenarioError::Option(format!(
+            "the run stopped after {iterations} iterations without a stop asked for"
+        ))),
+    }
+}
+
+type ScenarioPlanner<'t, E> = Planner<TsdfVolume, NbvViewGenerator, E, TappedNao<'t>>;
+
+/// Saves the run now into `dir/checkpoint`.
+fn save_checkpoint<E: GainEvaluator<TsdfVolume>>(
+    dir: &Path,
+    scene: &Scene,
+    options: &ScenarioOptions,
+    planner: &ScenarioPlanner<'_, E>,
+    state: &PlannerState,
+) -> Result<(), ScenarioError> {
+    let mut c = ScenarioCheckpoint {
+        scene: SceneFingerprint::of(scene),
+        options: options.clone(),
+        map_file: String::new(),
+        map_crc32: 0,
+        planner: state.clone(),
+        robot: planner.executor().inner.state(),
+    };
+    c.save(&dir.join("checkpoint"), planner.map())?;
+    Ok(())
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -402,7 +516,8 @@ fn run_tapped<'t, E: GainEvaluator<TsdfVolume>>(
     gain: E,
     observer: &mut dyn PlannerObserver,
     tap: Option<&'t RefCell<dyn FrameTap + 't>>,
-) -> Result<ScenarioRun, ScenarioError> {
+    checkpoint: Option<&Checkpointing>,
+) -> Result<CheckpointedRun, ScenarioError> {
     if !(options.capture_scale.is_finite()
         && options.capture_scale > 0.0
         && options.capture_scale <= 1.0)
@@ -412,10 +527,19 @@ fn run_tapped<'t, E: GainEvaluator<TsdfVolume>>(
             options.capture_scale
         )));
     }
-    let map = TsdfVolume::new(TsdfConfig {
+    let map_cfg = TsdfConfig {
         carve_no_return: options.carve_no_return,
         ..TsdfConfig::with_bounds(scene.volume, options.voxel_size, options.truncation_voxels)
-    })?;
+    };
+    let saved = match checkpoint {
+        Some(c) if c.resume => {
+            let dir = c.dir.join("checkpoint");
+            let saved = ScenarioCheckpoint::load(&dir, scene, options)?;
+            let map = saved.load_map(&dir, &map_cfg)?;
+            Some((saved, map))
+        }
+        _ => None,
+    };
     let (target_set, exploration_set) = match options.method {
         Method::Proposed => (PrimitiveSet::Full, PrimitiveSet::Exploration),
         Method::Standard => (PrimitiveSet::Standard, PrimitiveSet::Standard),
@@ -435,10 +559,17 @@ fn run_tapped<'t, E: GainEvaluator<TsdfVolume>>(
     };
     let mut reach = NaoReachability::new(model.clone(), library.clone())?;
     reach.walk_clearance = options.walk_clearance;
-    let robot = TappedNao {
+    let mut robot = TappedNao {
         inner: SimulatedNao::new(model, library, reach, world, scene.start, robot_cfg)?,
         tap,
         mesh_due: false,
+    };
+    let (saved, map) = match saved {
+        Some((saved, map)) => {
+            robot.inner.restore(saved.robot)?;
+            (Some(saved.planner), map)
+        }
+        None => (None, TsdfVolume::new(map_cfg)?),
     };
     let mut planner = Planner::new(
         map,
@@ -453,11 +584,44 @@ fn run_tapped<'t, E: GainEvaluator<TsdfVolume>>(
         snapshots: Vec::new(),
         maps: None,
         behavior: Behavior::Target,
+        iteration: 0,
     };
-    let report = planner.run(&mut rec)?;
+    let mut state = match saved {
+        Some(state) => state,
+        None => {
+            let state = planner.start(&mut rec)?;
+            if let Some(c) = checkpoint {
+                save_checkpoint(&c.dir, scene, options, &planner, &state)?;
+            }
+            state
+        }
+    };
+    while !state.is_finished() {
+        if let Some(n) = checkpoint.and_then(|c| c.stop_after) {
+            if state.next_iteration() >= n {
+                return Ok(CheckpointedRun::Stopped {
+                    iterations: state.next_iteration(),
+                });
+            }
+        }
+        let walks = planner.executor().inner.walks().len();
+        planner.step(&mut state, &mut rec)?;
+        let Some(c) = checkpoint else {
+            continue;
+        };
+        if let Some(it) = state.report().iterations.last() {
+            if let Some(snap) = rec.snapshots.iter().find(|s| s.iteration == it.index) {
+                let walk = planner.executor().inner.walks().get(walks);
+                let walk = if it.chosen.is_some() { walk } else { None };
+                write_picture(snap, it, walk, scene, &c.dir)?;
+            }
+        }
+        save_checkpoint(&c.dir, scene, options, &planner, &state)?;
+    }
+    let report = planner.finish(state, &mut rec);
     let snapshots = rec.snapshots;
     let (map, _generator, _gain, robot) = planner.into_parts();
-    Ok(ScenarioRun {
+    Ok(CheckpointedRun::Finished(ScenarioRun {
         warnings: options_unused_by_custom_gain(options),
         report,
         map,
@@ -465,12 +629,39 @@ fn run_tapped<'t, E: GainEvaluator<TsdfVolume>>(
         snapshots,
         target_primitives,
         exploration_primitives,
-    })
+    }))
 }
 
-/// Writes a top-down PNG per iteration into `dir` (`nbv_00.png`, ...): the
-/// planning maps, the candidates, the robot, the chosen feet pose and the
-/// footsteps walked. Returns the files written.
+/// Writes the top-down PNG of one iteration into `dir` as `nbv_XX.png`
+/// (`XX` the iteration's index): the planning maps, the candidates, the
+/// robot, the chosen feet pose and the footsteps of `walk` (the walk the
+/// iteration made, if any). Returns the file written.
+pub fn write_picture(
+    snap: &IterationSnapshot,
+    rec: &IterationRecord,
+    walk: Option<&WalkRecord>,
+    scene: &Scene,
+    dir: &Path,
+) -> Result<PathBuf, ScenarioError> {
+    let steps = walk.map(|w| w.steps.clone()).unwrap_or_default();
+    let path = dir.join(format!("nbv_{:02}.png", snap.iteration));
+    top_down_png(
+        &path,
+        &snap.maps,
+        &TopDownScene {
+            candidates: &snap.candidates,
+            chosen: rec.chosen.map(|c| c.candidate.feet),
+            robot: Some(rec.feet_before),
+            footsteps: &steps,
+            poi: Some(scene.poi),
+        },
+        4,
+    )?;
+    Ok(path)
+}
+
+/// Writes a top-down PNG per iteration that has a snapshot into `dir`
+/// ([`write_picture`]: `nbv_00.png`, ...). Returns the files written.
 pub fn write_pictures(
     run: &ScenarioRun,
     scene: &Scene,
@@ -478,28 +669,16 @@ pub fn write_pictures(
 ) -> Result<Vec<PathBuf>, ScenarioError> {
     let mut walks = run.walks.iter();
     let mut out = Vec::new();
-    for (k, (snap, rec)) in run.snapshots.iter().zip(&run.report.iterations).enumerate() {
+    for rec in &run.report.iterations {
         // Every executed plan walked (even one that failed later), in order.
         let walk = if rec.chosen.is_some() {
             walks.next()
         } else {
             None
         };
-        let steps = walk.map(|w| w.steps.clone()).unwrap_or_default();
-        let path = dir.join(format!("nbv_{k:02}.png"));
-        top_down_png(
-            &path,
-            &snap.maps,
-            &TopDownScene {
-                candidates: &snap.candidates,
-                chosen: rec.chosen.map(|c| c.candidate.feet),
-                robot: Some(rec.feet_before),
-                footsteps: &steps,
-                poi: Some(scene.poi),
-            },
-            4,
-        )?;
-        out.push(path);
+        if let Some(snap) = run.snapshots.iter().find(|s| s.iteration == rec.index) {
+            out.push(write_picture(snap, rec, walk, scene, dir)?);
+        }
     }
     Ok(out)
 }

@@ -45,8 +45,8 @@ pub use grid::{
 };
 pub use planner::{
     CandidateCheck, CheckOutcome, ChosenView, Event, IterationOutcome, IterationRecord, Planner,
-    PlannerConfig, PlannerObserver, RunReport, StepDurations, Termination, UnreachablePolicy,
-    DEFAULT_GAIN_THRESHOLD,
+    PlannerConfig, PlannerObserver, PlannerState, RunReport, StepDurations, Termination,
+    UnreachablePolicy, DEFAULT_GAIN_THRESHOLD,
 };
 pub use traits::{
     ExecutionReport, GainEvaluator, IntegrationStats, Localizer, MotionExecutor, PlanAttempt,

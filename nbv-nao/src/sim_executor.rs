@@ -50,8 +50,8 @@ use nbv_core::{
 };
 use nbv_kin::{Configuration, KinWorkspace, PosedShape};
 use nbv_sim::{DepthNoise, World};
-use rand::rngs::StdRng;
 use rand::SeedableRng;
+use rand_chacha::ChaCha12Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -112,7 +112,7 @@ impl Default for SimNaoConfig {
 pub type SimPlan = NaoPlan;
 
 /// The footsteps and view of one executed plan, for pictures and reports.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WalkRecord {
     /// Feet pose before the walk.
     pub from: FeetPose,
@@ -130,7 +130,9 @@ pub struct SimulatedNao {
     world: Arc<World>,
     config: SimNaoConfig,
     feet: FeetPose,
-    rng: StdRng,
+    /// ChaCha12, the algorithm of `rand`'s `StdRng` (the same stream for
+    /// the same seed), named so that its position can be saved.
+    rng: ChaCha12Rng,
     clock: f64,
     ws: KinWorkspace,
     kin_shapes: Vec<PosedShape>,
@@ -207,7 +209,7 @@ impl SimulatedNao {
                 config.sweep.head_speed
             )));
         }
-        let rng = StdRng::seed_from_u64(config.seed);
+        let rng = ChaCha12Rng::seed_from_u64(config.seed);
         Ok(Self {
             model,
             library,
@@ -443,6 +445,101 @@ impl SimulatedNao {
     }
 }
 
+/// Where the random draws of a [`SimulatedNao`] stand: the ChaCha12
+/// generator's seed, stream and word position (`rand_chacha`'s own
+/// accessors), enough to go on with the same draws.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RngState {
+    /// The 32-byte seed.
+    pub seed: [u8; 32],
+    /// The stream number.
+    pub stream: u64,
+    /// The position in the stream, 32-bit words (as decimal text: JSON
+    /// numbers do not hold 128 bits).
+    pub word_pos: String,
+}
+
+/// What a [`SimulatedNao`] carries from one planner iteration to the next
+/// (see [`SimulatedNao::state`]): saved with the planner's state and the
+/// map, it lets a new robot built like this one go on exactly as this one
+/// would (same draws of noise, same clock, same feet).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimNaoState {
+    /// The true feet pose.
+    pub feet: FeetPose,
+    /// Robot time elapsed, seconds.
+    pub clock: f64,
+    /// The random generator's position.
+    pub rng: RngState,
+    /// The final posture of an executed primitive not yet observed from
+    /// (`None` between planner iterations: each observation clears it).
+    pub posture: Option<(Configuration, f64, PrimitiveId)>,
+    /// The walks made so far, in order.
+    pub walks: Vec<WalkRecord>,
+}
+
+impl SimulatedNao {
+    /// The robot's state now: what the next motion depends on beyond the
+    /// configuration, the model, the library and the world it was built
+    /// with. The frames' configurations ([`Self::frame_configurations`],
+    /// kept for recordings) are not part of it.
+    pub fn state(&self) -> SimNaoState {
+        SimNaoState {
+            feet: self.feet,
+            clock: self.clock,
+            rng: RngState {
+                seed: self.rng.get_seed(),
+                stream: self.rng.get_stream(),
+                word_pos: self.rng.get_word_pos().to_string(),
+            },
+            posture: self.posture.clone(),
+            walks: self.walks.clone(),
+        }
+    }
+
+    /// Puts the robot in `state` (from [`Self::state`] of a robot built
+    /// with the same model, library, world and configuration). Errors,
+    /// leaving the robot as it was, on a non-finite feet pose or clock, a
+    /// word position that is not a decimal number, or a posture whose joint
+    /// count is not the model's.
+    pub fn restore(&mut self, state: SimNaoState) -> Result<(), ExecError> {
+        state
+            .feet
+            .validate()
+            .map_err(|e| ExecError::InvalidRequest(format!("saved feet pose: {e}")))?;
+        if !state.clock.is_finite() || state.clock < 0.0 {
+            return Err(ExecError::InvalidRequest(format!(
+                "saved clock {} s is not finite and >= 0",
+                state.clock
+            )));
+        }
+        let word_pos: u128 = state.rng.word_pos.parse().map_err(|_| {
+            ExecError::InvalidRequest(format!(
+                "saved random word position '{}' is not a decimal number",
+                state.rng.word_pos
+            ))
+        })?;
+        if let Some((c, _, _)) = &state.posture {
+            let n = self.model.standing().q.len();
+            if c.q.len() != n {
+                return Err(ExecError::InvalidRequest(format!(
+                    "saved posture has {} joints, the model {n}",
+                    c.q.len()
+                )));
+            }
+        }
+        let mut rng = ChaCha12Rng::from_seed(state.rng.seed);
+        rng.set_stream(state.rng.stream);
+        rng.set_word_pos(word_pos);
+        self.rng = rng;
+        self.feet = state.feet;
+        self.clock = state.clock;
+        self.posture = state.posture;
+        self.walks = state.walks;
+        Ok(())
+    }
+}
+
 impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
     type Plan = SimPlan;
 
@@ -562,5 +659,32 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
             z_min: -1.0,
             z_max: 3.0,
         }]
+    }
+}
+
+#[cfg(test)]
+mod rng_tests {
+    use super::*;
+    use rand::rngs::StdRng;
+    use rand::RngCore;
+
+    #[test]
+    fn chacha12_draws_what_std_rng_draws_and_resumes_mid_block() {
+        for seed in [0u64, 7, 1 << 40] {
+            let mut a = StdRng::seed_from_u64(seed);
+            let mut b = ChaCha12Rng::seed_from_u64(seed);
+            for _ in 0..100 {
+                assert_eq!(a.next_u64(), b.next_u64());
+            }
+            // An odd number of 32-bit words: the position is inside a block.
+            b.next_u32();
+            let (s, st, pos) = (b.get_seed(), b.get_stream(), b.get_word_pos());
+            let mut c = ChaCha12Rng::from_seed(s);
+            c.set_stream(st);
+            c.set_word_pos(pos.to_string().parse().unwrap());
+            for _ in 0..100 {
+                assert_eq!(b.next_u64(), c.next_u64());
+            }
+        }
     }
 }

@@ -35,6 +35,7 @@
 //! forgotten.
 
 use crate::candidate::{Behavior, Candidate};
+use serde::{Deserialize, Serialize};
 
 /// Two feet positions closer than this are the same candidate, metres.
 pub const SAME_POSITION: f64 = 0.01;
@@ -42,7 +43,7 @@ pub const SAME_POSITION: f64 = 0.01;
 pub const SAME_HEADING: f64 = 0.01;
 
 /// One remembered candidate.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct Remembered {
     behavior: Behavior,
     candidate: Candidate,
@@ -51,7 +52,7 @@ struct Remembered {
 }
 
 /// Candidates whose execution failed or whose observation was fruitless.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct FruitlessMemory {
     entries: Vec<Remembered>,
 }
@@ -102,7 +103,6 @@ impl FruitlessMemory {
     }
 
     /// Number of remembered candidates.
-    #[cfg(test)]
     pub(crate) fn len(&self) -> usize {
         self.entries.len()
     }

@@ -27,6 +27,13 @@
 //! records the iteration and makes the behaviour switch of lines 17 / 24)
 //! until the run ends, then `terminate`.
 //!
+//! The loop can also be driven one iteration at a time: [`Planner::start`]
+//! (lines 1-2) gives a [`PlannerState`], [`Planner::step`] runs one
+//! iteration on it, [`Planner::finish`] gives the report, and
+//! [`Planner::resume`] runs a state to the end. The state is serde data:
+//! saved after an iteration with the map and the executor's state, it lets
+//! a planner built later go on to the report the uninterrupted run gives.
+//!
 //! Lines 11-12 are evaluated lazily ([`lazy`]): the evaluator's admissible
 //! upper bounds ([`GainEvaluator::bounds`]) order the candidates, and exact
 //! gains are computed in decreasing order of bound only until line 12's next
@@ -79,6 +86,7 @@ pub use report::{
     CandidateCheck, CheckOutcome, ChosenView, IterationOutcome, IterationRecord, RunReport,
     StepDurations, Termination,
 };
+pub use state::PlannerState;
 
 use crate::candidate::Candidate;
 use crate::error::PlannerError;
@@ -183,15 +191,70 @@ where
     /// from (bad candidates or gains, map or executor failures outside
     /// WalkTo / ExecuteMovPrimitive / Observation); everything else is in the
     /// report.
+    ///
+    /// The same as [`Self::start`], then [`Self::resume`]; to save the
+    /// state after each iteration, call [`Self::step`] in a loop instead.
     pub fn run(&mut self, observer: &mut dyn PlannerObserver) -> Result<RunReport, PlannerError> {
-        let run_start = Instant::now();
         // Lines 1-2: InitialScan; behavior <- TARGET.
+        let state = self.start(observer)?;
+        // Line 3: loop (lines 4-27) until line 15 or another end.
+        self.resume(state, observer)
+    }
+
+    /// Lines 1-2: the initial scan into the map, and the state of a run
+    /// that starts in TARGET with nothing remembered.
+    pub fn start(
+        &mut self,
+        observer: &mut dyn PlannerObserver,
+    ) -> Result<PlannerState, PlannerError> {
+        let t = Instant::now();
         let mut state = self.initial_scan(observer)?;
-        // Line 3: loop (lines 4-27 in `iteration`) until line 15 or another end.
-        while !state.finished {
-            self.iteration(&mut state, observer)?;
+        state.report.wall_s = steps::secs(t);
+        Ok(state)
+    }
+
+    /// One iteration of the loop (lines 4-27) from `state`, which it
+    /// advances; returns whether the run has now ended (then
+    /// [`Self::finish`] gives the report). Does nothing on a finished
+    /// state. Between two calls the state, the map and the executor are
+    /// all the run is: saved and restored, a new planner goes on from them
+    /// as this one would (see [`PlannerState`]).
+    ///
+    /// A `state` is meant for the planner that made it, or one built like
+    /// it (same generator, evaluator, POI and configuration) on the map and
+    /// executor saved with it; with other parts the run goes on, but it is
+    /// no longer the run that was saved.
+    pub fn step(
+        &mut self,
+        state: &mut PlannerState,
+        observer: &mut dyn PlannerObserver,
+    ) -> Result<bool, PlannerError> {
+        if !state.finished {
+            let t = Instant::now();
+            self.iteration(state, observer)?;
+            state.report.wall_s += steps::secs(t);
         }
-        state.report.wall_s = steps::secs(run_start);
-        Ok(self.terminate(state, observer))
+        Ok(state.finished)
+    }
+
+    /// Runs the loop from `state` to the end of the run and returns its
+    /// report: a run resumed from a saved state (see [`PlannerState`])
+    /// ends with the report the uninterrupted run would have given, wall
+    /// times aside (`wall_s` adds up the wall time of every part).
+    pub fn resume(
+        &mut self,
+        mut state: PlannerState,
+        observer: &mut dyn PlannerObserver,
+    ) -> Result<RunReport, PlannerError> {
+        while !self.step(&mut state, observer)? {}
+        Ok(self.finish(state, observer))
+    }
+
+    /// The report of a finished run (after [`Self::step`] returned `true`);
+    /// tells the observer why the run ended. On a state that has not
+    /// finished, the report so far, with `termination` reading
+    /// `MaxIterations`.
+    pub fn finish(&self, state: PlannerState, observer: &mut dyn PlannerObserver) -> RunReport {
+        self.terminate(state, observer)
     }
 }

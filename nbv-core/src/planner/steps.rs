@@ -205,8 +205,9 @@ where
         })
     }
 
-    /// One pass of line 3's loop (lines 4-27), or the end of the run with
-    /// [`Termination::MaxIterations`] when the cap is reached.
+    /// One pass of line 3's loop (lines 4-27); the run ends with
+    /// [`Termination::MaxIterations`] once the cap is reached (at once when
+    /// it already is).
     pub(super) fn iteration(
         &mut self,
         state: &mut PlannerState,
@@ -234,6 +235,10 @@ where
             None => self.no_view_reached(&mut it, low_gain),
         }
         self.end_iteration(it, state, observer);
+        if !state.finished && state.report.iterations.len() >= self.config.max_iterations {
+            state.report.termination = Termination::MaxIterations;
+            state.finished = true;
+        }
         Ok(())
     }
 
