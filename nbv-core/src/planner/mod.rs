@@ -54,7 +54,7 @@
 //! recorded and the loop goes on from the robot's new state, keeping the
 //! behaviour, until `max_consecutive_failures` is exceeded, or at once
 //! with [`Termination::RobotFault`] when the executor says it stopped the
-//! robot ([`ExecError::Stopped`]). A depth frame the
+//! robot ([`crate::ExecError::Stopped`]). A depth frame the
 //! map rejects is counted and skipped, the map unchanged.
 //!
 //! Beyond the listing, line 12 skips candidates that are remembered as
