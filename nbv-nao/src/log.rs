@@ -14,7 +14,7 @@ use nbv_kin::Configuration;
 
 /// The footsteps of one executed walk (Algorithm 1's WalkTo), for pictures,
 /// recordings and reports.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WalkRecord {
     /// Feet pose before the walk (the executor's belief: ground truth in
     /// simulation, odometry on the real robot).
