@@ -3,7 +3,7 @@
 //! (FilterPoses' "connected by adjacent free cells").
 
 use crate::error::CoreError;
-use nalgebra::{Point2, Point3};
+use nalgebra::{Point2, Point3, Vector2};
 use serde::{Deserialize, Serialize};
 
 /// A row-major 2D grid on the ground plane. Cell `(i, j)` (column `i` along
@@ -219,8 +219,10 @@ impl Connectivity {
     }
 }
 
-/// A region the robot's own body occupies now: its cells and voxels count as
-/// free in the planning maps (the robot is never an obstacle to itself).
+/// A region of space the robot knows to be free of obstacles because its
+/// own body is there now or has been there (see
+/// [`GroundMapParams::free_regions`] and [`GroundMapParams::blind_regions`]
+/// for the two rules that apply them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum FreeRegion {
     /// Vertical cylinder: centre `(x, y)`, radius and height range, metres.
@@ -236,11 +238,25 @@ pub enum FreeRegion {
     },
     /// Axis-aligned box.
     Box(crate::geom::Aabb),
+    /// A box with vertical sides turned by `yaw` about the vertical axis
+    /// through `center` (the footprint of a body in its feet frame).
+    OrientedBox {
+        /// Centre of the footprint, metres.
+        center: Point2<f64>,
+        /// Heading of the box's first half-extent axis from world x, rad.
+        yaw: f64,
+        /// Half-extents along the box's own x and y axes, metres.
+        half: Vector2<f64>,
+        /// Bottom, metres.
+        z_min: f64,
+        /// Top, metres.
+        z_max: f64,
+    },
 }
 
 impl FreeRegion {
     /// Whether every value is finite and the region has a non-negative size
-    /// (radius >= 0, `z_min <= z_max`, box `min <= max`).
+    /// (radius and half-extents >= 0, `z_min <= z_max`, box `min <= max`).
     pub fn is_valid(&self) -> bool {
         match self {
             FreeRegion::Cylinder {
@@ -260,10 +276,25 @@ impl FreeRegion {
             FreeRegion::Box(b) => {
                 (0..3).all(|i| b.min[i].is_finite() && b.max[i].is_finite() && b.min[i] <= b.max[i])
             }
+            FreeRegion::OrientedBox {
+                center,
+                yaw,
+                half,
+                z_min,
+                z_max,
+            } => {
+                center.x.is_finite()
+                    && center.y.is_finite()
+                    && yaw.is_finite()
+                    && half.iter().all(|h| h.is_finite() && *h >= 0.0)
+                    && z_min.is_finite()
+                    && z_max.is_finite()
+                    && z_min <= z_max
+            }
         }
     }
 
-    /// Whether the point lies inside the region.
+    /// Whether the point lies inside the region (boundary included).
     pub fn contains(&self, p: &Point3<f64>) -> bool {
         match self {
             FreeRegion::Cylinder {
@@ -275,8 +306,78 @@ impl FreeRegion {
                 p.z >= *z_min && p.z <= *z_max && (p.x - center.x).hypot(p.y - center.y) <= *radius
             }
             FreeRegion::Box(b) => b.contains(p),
+            FreeRegion::OrientedBox {
+                center,
+                yaw,
+                half,
+                z_min,
+                z_max,
+            } => {
+                if p.z < *z_min || p.z > *z_max {
+                    return false;
+                }
+                let (s, c) = yaw.sin_cos();
+                let (dx, dy) = (p.x - center.x, p.y - center.y);
+                (c * dx + s * dy).abs() <= half.x && (-s * dx + c * dy).abs() <= half.y
+            }
         }
     }
+
+    /// Whether the region may contain a point of the axis-aligned box
+    /// `[lo, hi]`: never false when it does (it may be true when it does
+    /// not: an oriented box is tested by its axis-aligned bound).
+    pub fn meets_box(&self, lo: &Point3<f64>, hi: &Point3<f64>) -> bool {
+        match self {
+            FreeRegion::Box(b) => (0..3).all(|a| b.min[a] <= hi[a] && b.max[a] >= lo[a]),
+            FreeRegion::Cylinder {
+                center,
+                radius,
+                z_min,
+                z_max,
+            } => {
+                if *z_min > hi.z || *z_max < lo.z {
+                    return false;
+                }
+                let dx = (lo.x - center.x).max(0.0).max(center.x - hi.x);
+                let dy = (lo.y - center.y).max(0.0).max(center.y - hi.y);
+                dx * dx + dy * dy <= radius * radius
+            }
+            FreeRegion::OrientedBox {
+                center,
+                yaw,
+                half,
+                z_min,
+                z_max,
+            } => {
+                if *z_min > hi.z || *z_max < lo.z {
+                    return false;
+                }
+                let (s, c) = yaw.sin_cos();
+                let ex = c.abs() * half.x + s.abs() * half.y;
+                let ey = s.abs() * half.x + c.abs() * half.y;
+                center.x - ex <= hi.x
+                    && center.x + ex >= lo.x
+                    && center.y - ey <= hi.y
+                    && center.y + ey >= lo.y
+            }
+        }
+    }
+}
+
+/// The rule of the derived maps for one voxel centre `c`: whether it
+/// counts as empty because of a region, given whether it is `unknown`.
+/// A voxel in one of `free` (the body now) counts as empty whatever was
+/// observed there; a voxel in one of `blind` (space the body has swept)
+/// counts as empty only while it is unknown, so an observed obstacle there
+/// still counts. Every [`crate::VolumeMap`] applies this one rule
+/// ([`GroundMapParams::counts_as_empty`]).
+pub fn region_counts_as_empty(
+    free: &[FreeRegion],
+    blind: &[FreeRegion],
+    c: &Point3<f64>,
+    unknown: bool,
+) -> bool {
+    free.iter().any(|r| r.contains(c)) || (unknown && blind.iter().any(|r| r.contains(c)))
 }
 
 /// Parameters of the derived maps (Table I defaults).
@@ -290,11 +391,15 @@ pub struct GroundMapParams {
     pub z_max: f64,
     /// Dilation of M2D into M2D^e, cells (`r_e`, default 2).
     pub dilation: usize,
-    /// Regions that count as free because the robot stands there (default none).
+    /// Regions whose voxels count as empty whatever was observed there:
+    /// the volume the robot's body occupies now (the planner adds
+    /// [`crate::MotionExecutor::body_regions`] each iteration; default none).
     pub free_regions: Vec<FreeRegion>,
-    /// Regions where *unknown* voxels count as empty while observed occupied
-    /// ones still count: the blind ring around the robot's feet that its own
-    /// body hides from the head camera (default none).
+    /// Regions whose *unknown* voxels count as empty while observed occupied
+    /// ones still count: the volume the robot's body has swept (the planner
+    /// adds [`crate::MotionExecutor::blind_regions`] each iteration; the name
+    /// is that of the blanket ring around the feet these regions replaced;
+    /// default none).
     #[serde(default)]
     pub blind_regions: Vec<FreeRegion>,
 }
@@ -347,6 +452,13 @@ impl GroundMapParams {
     /// Whether a world point is inside one of the free regions.
     pub fn is_free_region(&self, p: &Point3<f64>) -> bool {
         self.free_regions.iter().any(|r| r.contains(p))
+    }
+
+    /// Whether a voxel centred at `c` counts as empty because of a region:
+    /// in a free region whatever it holds, in a blind region only while
+    /// `unknown` ([`region_counts_as_empty`]).
+    pub fn counts_as_empty(&self, c: &Point3<f64>, unknown: bool) -> bool {
+        region_counts_as_empty(&self.free_regions, &self.blind_regions, c, unknown)
     }
 }
 

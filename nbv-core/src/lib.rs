@@ -41,7 +41,8 @@ pub use candidate::{Behavior, Candidate, PrimitiveId, PrimitiveView};
 pub use error::{CoreError, ExecError, LocalizationError, MapError, PlannerError};
 pub use geom::{Aabb, FeetPose, Poi, Ray, Sphere};
 pub use grid::{
-    Connectivity, FreeRegion, Grid2D, GroundMapParams, GroundMaps, VoxelGrid, CONNECTIVITY_BLOCKED,
+    region_counts_as_empty, Connectivity, FreeRegion, Grid2D, GroundMapParams, GroundMaps,
+    VoxelGrid, CONNECTIVITY_BLOCKED,
 };
 pub use planner::{
     CandidateCheck, CheckOutcome, ChosenView, Event, IterationOutcome, IterationRecord, Planner,

@@ -215,8 +215,12 @@ pub trait MotionExecutor<M: VolumeMap + ?Sized> {
     /// Where the feet are now.
     fn feet_pose(&self) -> Result<FeetPose, ExecError>;
 
-    /// Regions that the robot's body occupies now, which count as free in the
-    /// planning maps. The default is none.
+    /// What is known free because the robot's body is there now: the
+    /// volume of its body at its current posture, in the executor's own
+    /// frame of truth (where it believes it stands). Voxels there count as
+    /// empty in M2D, MU, M2D^e and M'3D whatever was observed
+    /// ([`GroundMapParams::free_regions`]): the body occupies that space,
+    /// so no obstacle can. The default is none.
     ///
     /// A new robot needs them: its own body is in the map (or unknown under
     /// it), so without a region around the feet the robot's own cell of
@@ -224,15 +228,21 @@ pub trait MotionExecutor<M: VolumeMap + ?Sized> {
     /// to the robot's cell) removes every candidate, and the run ends with
     /// [`crate::Termination::NoCandidates`]. The planner then emits
     /// [`crate::Event::RobotCellBlocked`] (the examples' progress prints it
-    /// as a warning).
+    /// as a warning). Return the body, not a ring around it: space next to
+    /// the body that the camera has not seen is unknown, and a primitive
+    /// whose arm moves there must be rejected.
     fn body_regions(&self) -> Vec<FreeRegion> {
         Vec::new()
     }
 
-    /// Regions around the robot that its own body hides from its camera:
-    /// there, unknown voxels count as empty in the planning maps but observed
-    /// occupied ones still count (see `GroundMapParams::blind_regions`). The
-    /// default is none.
+    /// What is known free because the robot's body has been there: the
+    /// volume its body swept while walking (the walking posture along the
+    /// steps it walked, in the executor's frame of truth), and at the start
+    /// the volume it stands in. There, unknown voxels count as empty while
+    /// observed occupied ones still count
+    /// ([`GroundMapParams::blind_regions`]): the body passed without
+    /// touching anything, but the executor's belief of where it walked may
+    /// be off, so what the camera has seen wins. The default is none.
     fn blind_regions(&self) -> Vec<FreeRegion> {
         Vec::new()
     }

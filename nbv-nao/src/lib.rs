@@ -27,6 +27,7 @@ pub mod error;
 pub mod euler;
 pub mod generate;
 pub mod head_limits;
+pub mod known_free;
 pub mod library;
 pub mod model;
 pub mod qi;

@@ -29,6 +29,13 @@
 //! space along it (`nbv_tsdf::TsdfConfig::carve_no_return`). A real Xtion
 //! reports both as 0; enable that carving on a real robot only where no
 //! return means open space.
+//! - **Known free** ([`crate::known_free`]): the body's collision shapes at
+//!   standing where the feet are now (free whatever the map holds), and the
+//!   walking body's hull where the feet are now, at every pose a walk passed
+//!   through without a contact, and the start clearance
+//!   ([`SimNaoConfig::start_clearance`]) at the start pose (unknown counts as
+//!   empty there, observed obstacles still count).
+//!
 //! Frames are stamped with the ground-truth sensor pose (optionally noisy,
 //! see [`SimNaoConfig::pose_noise`]).
 //!
@@ -38,11 +45,12 @@
 //! its angular travel over [`HeadSweep::head_speed`] plus one frame
 //! period per captured frame.
 
+use crate::known_free::BodyHull;
 use crate::library::{MovementPrimitive, PrimitiveLibrary};
 use crate::model::NaoModel;
 use crate::reach::{NaoPlan, NaoReachability};
 use crate::sweep::HeadSweep;
-use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use nbv_core::PrimitiveId;
 use nbv_core::{
     CameraIntrinsics, Candidate, DepthFrame, ExecError, ExecutionReport, FeetPose, FreeRegion,
@@ -80,13 +88,27 @@ pub struct SimNaoConfig {
     /// Standard deviation of the sensor-pose noise handed to the map, metres
     /// and radians (default 0: motion-capture accuracy is assumed perfect).
     pub pose_noise: f64,
-    /// Radius of the vertical cylinder around the feet that counts as free in
-    /// the planning maps (the robot's own body), metres (default 0.2).
-    pub body_radius: f64,
-    /// Radius of the cylinder around the feet where unknown space counts as
-    /// free (observed obstacles still count): the ring next to the feet that
-    /// the robot's own body hides from its head camera, metres (default 0.6).
-    pub blind_radius: f64,
+    /// Radius of the vertical cylinder around the *start* feet pose where
+    /// unknown space counts as free (observed obstacles still count),
+    /// metres (default [`START_CLEARANCE`], 0.6; 0 = none). It is an assumption about
+    /// the start, made because nothing can observe it: the head camera does
+    /// not see the floor within about half a metre of its own feet, and the
+    /// robot has not walked there (see [`crate::known_free`]). It stays at
+    /// the start pose; it does not follow the robot.
+    #[serde(default = "default_start_clearance")]
+    pub start_clearance: f64,
+}
+
+/// Default of [`SimNaoConfig::start_clearance`] and
+/// `NaoqiConfig::start_clearance`, metres.
+pub const START_CLEARANCE: f64 = 0.6;
+
+/// Top of the start clearance, metres (above every map's `z_max`: the
+/// space above the head is not seen from below either).
+pub const START_CLEARANCE_TOP: f64 = 3.0;
+
+fn default_start_clearance() -> f64 {
+    START_CLEARANCE
 }
 
 impl Default for SimNaoConfig {
@@ -101,8 +123,7 @@ impl Default for SimNaoConfig {
             sweep: HeadSweep::default(),
             frame_period: 0.5,
             pose_noise: 0.0,
-            body_radius: 0.2,
-            blind_radius: 0.6,
+            start_clearance: START_CLEARANCE,
         }
     }
 }
@@ -141,6 +162,14 @@ pub struct SimulatedNao {
     /// Whole-body configuration of every depth frame captured, in order.
     frame_configs: Vec<Configuration>,
     walks: Vec<WalkRecord>,
+    /// Where the robot started (the start clearance stays there).
+    start: FeetPose,
+    /// The body's collision shapes at standing, boxes in the feet frame.
+    body: Vec<BodyHull>,
+    /// The walking body's hull in the feet frame.
+    hull: BodyHull,
+    /// Every feet pose a walk passed through without a contact.
+    swept: Vec<FeetPose>,
 }
 
 impl std::fmt::Debug for SimulatedNao {
@@ -192,8 +221,7 @@ impl SimulatedNao {
             ("heading_noise", config.heading_noise),
             ("frame_period", config.frame_period),
             ("pose_noise", config.pose_noise),
-            ("body_radius", config.body_radius),
-            ("blind_radius", config.blind_radius),
+            ("start_clearance", config.start_clearance),
         ] {
             if !v.is_finite() || v < 0.0 {
                 return Err(ExecError::InvalidRequest(format!(
@@ -208,6 +236,8 @@ impl SimulatedNao {
             )));
         }
         let rng = StdRng::seed_from_u64(config.seed);
+        let hull = BodyHull::walking(&model, reach.walk_clearance.as_ref()).map_err(exec_err)?;
+        let body = BodyHull::shapes(&model, &model.standing()).map_err(exec_err)?;
         Ok(Self {
             model,
             library,
@@ -223,6 +253,10 @@ impl SimulatedNao {
             posture: None,
             frame_configs: Vec::new(),
             walks: Vec::new(),
+            start,
+            body,
+            hull,
+            swept: Vec::new(),
         })
     }
 
@@ -408,19 +442,21 @@ impl SimulatedNao {
         for (k, pair) in mids.windows(2).enumerate() {
             record.steps.push(steps[k]);
             t += self.config.step_duration;
-            if checked.is_some() {
-                crate::walk::interpolate(
-                    &pair[0],
-                    &pair[1],
-                    walking.max_translation,
-                    walking.max_rotation,
-                    &mut poses,
-                );
+            // The poses the body passes through (the whole-body check's);
+            // without that check only the step's end is tested.
+            crate::walk::interpolate(
+                &pair[0],
+                &pair[1],
+                walking.max_translation,
+                walking.max_rotation,
+                &mut poses,
+            );
+            let tested = if checked.is_some() {
+                0
             } else {
-                poses.clear();
-                poses.push(pair[1]);
-            }
-            for feet in &poses {
+                poses.len() - 1
+            };
+            for (n, feet) in poses.iter().enumerate().skip(tested) {
                 self.feet = *feet;
                 for p in &postures {
                     let c = Self::world_config(feet, &p.base, &p.q);
@@ -429,10 +465,15 @@ impl SimulatedNao {
                         self.clock += t;
                         record.to = self.feet;
                         self.walks.push(record);
+                        // The poses tested before the contact were swept clear.
+                        if checked.is_some() {
+                            self.swept.extend_from_slice(&poses[..n]);
+                        }
                         return Err(e);
                     }
                 }
             }
+            self.swept.extend_from_slice(&poses);
             self.feet = pair[1];
         }
         // The footstep planner stops within its goal tolerance; the robot
@@ -546,21 +587,27 @@ impl<M: VolumeMap + ?Sized> MotionExecutor<M> for SimulatedNao {
         Ok(self.feet)
     }
 
+    /// The body's collision shapes at standing (the robot stands whenever
+    /// the planner asks: after an observation it has played its primitive
+    /// back), each a box in the feet frame, at the feet now.
     fn body_regions(&self) -> Vec<FreeRegion> {
-        vec![FreeRegion::Cylinder {
-            center: Point2::new(self.feet.x, self.feet.y),
-            radius: self.config.body_radius,
-            z_min: -1.0,
-            z_max: 3.0,
-        }]
+        self.body.iter().map(|b| b.at(&self.feet)).collect()
     }
 
+    /// The walking body's hull at the feet now and at every pose a walk
+    /// passed through without a contact, and the start clearance.
     fn blind_regions(&self) -> Vec<FreeRegion> {
-        vec![FreeRegion::Cylinder {
-            center: Point2::new(self.feet.x, self.feet.y),
-            radius: self.config.blind_radius,
-            z_min: -1.0,
-            z_max: 3.0,
-        }]
+        let mut out = Vec::with_capacity(self.swept.len() + 2);
+        out.extend(crate::known_free::swept_regions(
+            &self.hull,
+            std::slice::from_ref(&self.feet),
+        ));
+        out.extend(crate::known_free::swept_regions(&self.hull, &self.swept));
+        out.extend(crate::known_free::start_region(
+            &self.start,
+            self.config.start_clearance,
+            START_CLEARANCE_TOP,
+        ));
+        out
     }
 }

@@ -104,7 +104,7 @@ fn walk_primitive_observation_sequence() {
 
     let start = FeetPose::new(1.0, 2.0, 0.5);
     let config = NaoqiConfig {
-        blind_radius: 0.55,
+        start_clearance: 0.55,
         sweep: HeadSweep {
             scan_yaws: vec![-0.5, 0.5],
             scan_pitches: vec![0.1],
@@ -121,24 +121,28 @@ fn walk_primitive_observation_sequence() {
             && (feet0.y - 2.0).abs() < 1e-6
             && (feet0.theta - 0.5).abs() < 1e-6
     );
-    // the body and blind cylinders sit on the odometry feet pose
-    let cylinder = |regions: Vec<FreeRegion>| match regions.as_slice() {
-        [FreeRegion::Cylinder {
-            center,
-            radius,
-            z_min,
-            z_max,
-        }] => (center.x, center.y, *radius, *z_min, *z_max),
-        other => panic!("expected one cylinder, got {other:?}"),
+    // the body's shapes and the walking hull sit on the odometry feet
+    // pose; the start clearance on the start pose
+    let contains = |regions: &[FreeRegion], x: f64, y: f64, z: f64| {
+        regions
+            .iter()
+            .any(|r| r.contains(&nalgebra::Point3::new(x, y, z)))
     };
-    let (bx, by, br, bz0, bz1) = cylinder(MotionExecutor::<Map>::blind_regions(&exec));
-    assert!(
-        (bx - 1.0).abs() < 1e-6 && (by - 2.0).abs() < 1e-6,
-        "{bx} {by}"
-    );
-    assert_eq!((br, bz0, bz1), (0.55, -1.0, 3.0));
-    let (_, _, body_r, _, _) = cylinder(MotionExecutor::<Map>::body_regions(&exec));
-    assert_eq!(body_r, NaoqiConfig::default().body_radius);
+    let at = |f: &FeetPose, fwd: f64, left: f64| {
+        let (s, c) = f.theta.sin_cos();
+        (f.x + c * fwd - s * left, f.y + s * fwd + c * left)
+    };
+    let body = MotionExecutor::<Map>::body_regions(&exec);
+    let blind = MotionExecutor::<Map>::blind_regions(&exec);
+    // the torso, 0.35 m above the feet, is body; 0.3 m in front is not
+    let (tx, ty) = at(&start, 0.0, 0.0);
+    assert!(contains(&body, tx, ty, 0.35), "{body:?}");
+    let (fx, fy) = at(&start, 0.3, 0.0);
+    assert!(!contains(&body, fx, fy, 0.35));
+    // 0.3 m in front is within the 0.55 m start clearance, 0.6 m is not
+    assert!(contains(&blind, fx, fy, 0.35));
+    let (gx, gy) = at(&start, 0.6, 0.0);
+    assert!(!contains(&blind, gx, gy, 0.35));
 
     // initial scan: two head stops, one frame each, from the playback
     let mut frames = Vec::new();
@@ -196,11 +200,17 @@ fn walk_primitive_observation_sequence() {
             && (feet.theta - goal.theta).abs() < 1e-5,
         "odometry {feet:?} vs goal {goal:?}"
     );
-    let (bx, by, ..) = cylinder(MotionExecutor::<Map>::blind_regions(&exec));
-    assert!(
-        (bx - goal.x).abs() < 1e-5 && (by - goal.y).abs() < 1e-5,
-        "blind region at ({bx}, {by}) after walking to {goal:?}"
-    );
+    // the body now sits on the odometry feet; the walk's footprint (the
+    // hull along the commanded steps) stays known free behind it
+    let body = MotionExecutor::<Map>::body_regions(&exec);
+    let (tx, ty) = at(&goal, 0.0, 0.0);
+    assert!(contains(&body, tx, ty, 0.35), "body at the goal");
+    // the hull at the feet now, the start clearance, and the hull at
+    // (at least) each of the three footsteps' midpoints
+    let swept = MotionExecutor::<Map>::blind_regions(&exec);
+    assert!(swept.len() >= 2 + 3, "{} regions", swept.len());
+    let (mx, my) = at(&start, 0.04, 0.0);
+    assert!(contains(&swept, mx, my, 0.35), "swept midway");
 
     // observation: two frames at the primitive's final posture
     let mut obs = Vec::new();
@@ -367,13 +377,13 @@ fn bad_config_is_rejected_before_any_call() {
     let intr = CameraIntrinsics::xtion().scaled(8, 6);
     let depth = TumDepthPlayback::open(tum_dir(&intr, "bad-config"), intr).unwrap();
     let config = NaoqiConfig {
-        blind_radius: -0.6,
+        start_clearance: -0.6,
         ..NaoqiConfig::default()
     };
     let err = NaoqiExecutor::new(&session, model, lib, depth, config, FeetPose::default())
-        .expect_err("a negative blind radius is refused");
+        .expect_err("a negative start clearance is refused");
     assert!(
-        matches!(&err, ExecError::InvalidRequest(m) if m.contains("blind_radius")),
+        matches!(&err, ExecError::InvalidRequest(m) if m.contains("start_clearance")),
         "{err:?}"
     );
     assert!(calls(&session).is_empty(), "{:?}", calls(&session));

@@ -6,7 +6,10 @@
 //! A voxel belongs to a 2D cell (or a cell of M'3D) when its centre lies in
 //! the cell, and counts when its centre's z lies in `[z_min, z_max]`. Only
 //! voxels of the grid are considered; voxels whose centre lies in one of
-//! [`GroundMapParams::free_regions`] count as empty. The scans read the
+//! [`GroundMapParams::free_regions`] (the robot's body now) count as empty,
+//! and unknown voxels in one of [`GroundMapParams::blind_regions`] (what
+//! the body has swept) count as empty, by the one rule of
+//! [`nbv_core::region_counts_as_empty`] that every map applies. The scans read the
 //! block summaries first: an unallocated block is all unknown and an
 //! all-empty block contributes nothing, so only mixed blocks are read voxel
 //! by voxel. Both maps are computed in parallel over rows of cells; the
@@ -14,7 +17,9 @@
 
 use crate::volume::{TsdfVolume, BLOCK_SHIFT, HAS_OCCUPIED, HAS_UNKNOWN, NO_BLOCK};
 use nbv_core::nalgebra::{Point2, Point3};
-use nbv_core::{FreeRegion, Grid2D, GroundMapParams, GroundMaps, MapError, VoxelGrid};
+use nbv_core::{
+    region_counts_as_empty, FreeRegion, Grid2D, GroundMapParams, GroundMaps, MapError, VoxelGrid,
+};
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -116,10 +121,7 @@ impl TsdfVolume {
                             sy.end as i64 - 1,
                             sz.end as i64 - 1,
                         );
-                        regions
-                            .iter()
-                            .chain(blind)
-                            .any(|r| region_meets_box(r, &lo, &hi))
+                        regions.iter().chain(blind).any(|r| r.meets_box(&lo, &hi))
                     };
                     if !in_region {
                         if s == 0 || (s | flags) == flags {
@@ -148,9 +150,7 @@ impl TsdfVolume {
                                         self.origin.y + (j as f64 + 0.5) * vs,
                                         self.origin.z + (k as f64 + 0.5) * vs,
                                     );
-                                    if regions.iter().any(|r| r.contains(&c))
-                                        || (v.weight == 0 && blind.iter().any(|r| r.contains(&c)))
-                                    {
+                                    if region_counts_as_empty(regions, blind, &c, v.weight == 0) {
                                         continue;
                                     }
                                 }
@@ -169,6 +169,30 @@ impl TsdfVolume {
             }
         }
         flags
+    }
+
+    /// The free and blind regions of `p` that may contain a voxel centre of
+    /// the voxel ranges (a row of cells): the scans then test only those
+    /// (a walk's swept regions number in the hundreds).
+    fn regions_meeting(
+        &self,
+        p: &GroundMapParams,
+        xr: &Range<usize>,
+        yr: &Range<usize>,
+        zr: &Range<usize>,
+    ) -> (Vec<FreeRegion>, Vec<FreeRegion>) {
+        if xr.is_empty() || yr.is_empty() || zr.is_empty() {
+            return (Vec::new(), Vec::new());
+        }
+        let lo = self.voxel_center(xr.start as i64, yr.start as i64, zr.start as i64);
+        let hi = self.voxel_center(xr.end as i64 - 1, yr.end as i64 - 1, zr.end as i64 - 1);
+        let pick = |rs: &[FreeRegion]| -> Vec<FreeRegion> {
+            rs.iter()
+                .filter(|r| r.meets_box(&lo, &hi))
+                .copied()
+                .collect()
+        };
+        (pick(&p.free_regions), pick(&p.blind_regions))
     }
 
     /// The parameters' own check, which covers every free and blind region
@@ -200,13 +224,14 @@ impl TsdfVolume {
         let yrs = self.cell_ranges(1, o.y, p.cell, h);
         let mut flags = vec![0u8; w * h];
         flags.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+            let (free, blind) = self.regions_meeting(p, &(0..self.dims[0]), &yrs[j], &zr);
             for (i, f) in row.iter_mut().enumerate() {
                 *f = self.scan(
                     &xr[i],
                     &yrs[j],
                     &zr,
-                    &p.free_regions,
-                    &p.blind_regions,
+                    &free,
+                    &blind,
                     HAS_UNKNOWN | HAS_OCCUPIED,
                 );
             }
@@ -251,8 +276,9 @@ impl TsdfVolume {
                 let (j, k) = (row % h, row / h);
                 let zc = &zrs[k];
                 let zr = zc.start.max(zall.start)..zc.end.min(zall.end);
+                let (free, blind) = self.regions_meeting(p, &(0..self.dims[0]), &yrs[j], &zr);
                 for (i, c) in out.iter_mut().enumerate() {
-                    *c = self.scan(&xr[i], &yrs[j], &zr, &p.free_regions, &p.blind_regions, 0) != 0;
+                    *c = self.scan(&xr[i], &yrs[j], &zr, &free, &blind, 0) != 0;
                 }
             });
         Ok(grid)
@@ -283,25 +309,5 @@ impl TsdfVolume {
                 n
             })
             .sum()
-    }
-}
-
-/// Whether a free region may contain a point of the box `[lo, hi]`.
-fn region_meets_box(r: &FreeRegion, lo: &Point3<f64>, hi: &Point3<f64>) -> bool {
-    match r {
-        FreeRegion::Box(b) => (0..3).all(|a| b.min[a] <= hi[a] && b.max[a] >= lo[a]),
-        FreeRegion::Cylinder {
-            center,
-            radius,
-            z_min,
-            z_max,
-        } => {
-            if *z_min > hi.z || *z_max < lo.z {
-                return false;
-            }
-            let dx = (lo.x - center.x).max(0.0).max(center.x - hi.x);
-            let dy = (lo.y - center.y).max(0.0).max(center.y - hi.y);
-            dx * dx + dy * dy <= radius * radius
-        }
     }
 }

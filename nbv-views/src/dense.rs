@@ -350,7 +350,10 @@ impl VolumeMap for DenseStateMap {
                         continue;
                     }
                     let c = self.voxel_center(i, j, k);
-                    if c.z < p.z_min || c.z > p.z_max || p.is_free_region(&c) {
+                    if c.z < p.z_min
+                        || c.z > p.z_max
+                        || p.counts_as_empty(&c, s == VoxelState::Unknown)
+                    {
                         continue;
                     }
                     let Some((a, b)) = unknown.cell_of(c.x, c.y) else {
@@ -392,11 +395,15 @@ impl VolumeMap for DenseStateMap {
         for k in 0..nz {
             for j in 0..ny {
                 for i in 0..nx {
-                    if self.data[(k * ny + j) * nx + i] == VoxelState::Empty {
+                    let s = self.data[(k * ny + j) * nx + i];
+                    if s == VoxelState::Empty {
                         continue;
                     }
                     let c = self.voxel_center(i, j, k);
-                    if c.z < p.z_min || c.z > p.z_max || p.is_free_region(&c) {
+                    if c.z < p.z_min
+                        || c.z > p.z_max
+                        || p.counts_as_empty(&c, s == VoxelState::Unknown)
+                    {
                         continue;
                     }
                     if let Some([a, b, d]) = g.cell_of(&c) {

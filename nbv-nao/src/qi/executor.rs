@@ -36,12 +36,13 @@
 //! still at a stop of a head sweep. [`TumDepthPlayback`] replays a recorded
 //! TUM RGB-D directory instead.
 
+use crate::known_free::BodyHull;
 use crate::library::{MovementPrimitive, PrimitiveLibrary};
 use crate::model::NaoModel;
 use crate::qi::{QiError, ServiceProxy, Session, Value};
 use crate::reach::{NaoPlan, NaoReachability};
 use crate::sweep::HeadSweep;
-use nalgebra::{Isometry3, Point2, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use nbv_core::geom::wrap_angle;
 use nbv_core::{
     CameraIntrinsics, Candidate, DepthFrame, DepthImage, ExecError, ExecutionReport, FeetPose,
@@ -273,17 +274,16 @@ pub struct NaoqiConfig {
     pub walk: WalkMode,
     /// InitialScan and Observation head angles and speed (defaults of [`HeadSweep`]).
     pub sweep: HeadSweep,
-    /// Radius of the vertical cylinder around the feet that counts as free
-    /// in the planning maps (the robot's own body), metres (default 0.2, as
-    /// [`SimNaoConfig::body_radius`](crate::sim_executor::SimNaoConfig::body_radius)).
-    pub body_radius: f64,
-    /// Radius of the cylinder around the feet where unknown space counts as
-    /// free while observed obstacles still count: the ring next to the feet
-    /// that the robot's own body hides from its head camera, metres (default
-    /// 0.6, as [`SimNaoConfig::blind_radius`](crate::sim_executor::SimNaoConfig::blind_radius)).
-    /// Without it the ground the robot stands on stays unknown and every
-    /// walk from the start pose is blocked.
-    pub blind_radius: f64,
+    /// Radius of the vertical cylinder around the *start* feet pose where
+    /// unknown space counts as free while observed obstacles still count,
+    /// metres (default 0.6, as
+    /// [`SimNaoConfig::start_clearance`](crate::sim_executor::SimNaoConfig::start_clearance);
+    /// 0 = none). The head camera cannot see the floor next to the robot's
+    /// own feet and the robot has not walked there, so without it every
+    /// walk from the start pose is blocked: place the robot with that much
+    /// room around it. Elsewhere only the body and what it swept are known
+    /// free ([`crate::known_free`]).
+    pub start_clearance: f64,
     /// Whether [`NaoqiExecutor::finish`] (and dropping the executor) sets
     /// the robot to a safe posture: `goToPosture("Crouch")`, then `rest()`
     /// (after a fall only `rest()`, the robot is not made to get up)
@@ -303,8 +303,7 @@ impl Default for NaoqiConfig {
             motion_timeout_margin: 30.0,
             walk: WalkMode::FootSteps,
             sweep: HeadSweep::default(),
-            body_radius: 0.2,
-            blind_radius: 0.6,
+            start_clearance: crate::sim_executor::START_CLEARANCE,
             safe_posture_at_end: true,
             stop_timeout_s: 5.0,
         }
@@ -338,8 +337,7 @@ impl NaoqiConfig {
         }
         for (what, v) in [
             ("motion_timeout_margin", self.motion_timeout_margin),
-            ("body_radius", self.body_radius),
-            ("blind_radius", self.blind_radius),
+            ("start_clearance", self.start_clearance),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(what, v, "finite and >= 0");
@@ -559,6 +557,13 @@ pub struct NaoqiExecutor<D: DepthSource> {
     posture_now: Option<(MovementPrimitive, FeetPose)>,
     /// World feet pose the robot stands at when woken.
     start: FeetPose,
+    /// The body's collision shapes at standing, boxes in the feet frame.
+    body: Vec<BodyHull>,
+    /// The walking body's hull in the feet frame.
+    hull: BodyHull,
+    /// The feet poses of the footsteps walked without an error (the
+    /// commanded ones, interpolated), world.
+    swept: Vec<FeetPose>,
     /// Whether `wakeUp` and the first stand were sent.
     awake: bool,
     /// The fault that stopped the robot, if any.
@@ -628,6 +633,9 @@ impl<D: DepthSource> NaoqiExecutor<D> {
             .call_with_timeout("getPostureFamily", &[], probe)
             .map_err(exec_err)?;
         depth.check()?;
+        let hull =
+            BodyHull::walking(&model, reach.walk_clearance.as_ref()).map_err(ExecError::from)?;
+        let body = BodyHull::shapes(&model, &model.standing()).map_err(ExecError::from)?;
         Ok(Self {
             odometry: NaoqiOdometry::anchor(motion.clone(), model.clone(), start)?,
             motion,
@@ -641,6 +649,9 @@ impl<D: DepthSource> NaoqiExecutor<D> {
             clock: 0.0,
             posture_now: None,
             start,
+            body,
+            hull,
+            swept: Vec::new(),
             awake: false,
             fault: None,
             finished: false,
@@ -1028,6 +1039,11 @@ impl<D: DepthSource> NaoqiExecutor<D> {
                 )?;
                 self.command(Service::Motion, "waitUntilMoveIsFinished", &[], to)?;
                 self.clock += total;
+                // The walked footsteps as commanded (the robot's belief of
+                // where it walked), the body swept along their midpoints.
+                let (mids, _) = crate::walk::midpoints(&self.model, feet, &plan.footsteps, |p| p);
+                let limits = self.reach.walk_clearance.unwrap_or_default();
+                crate::known_free::walked_poses(feet, &mids[1..], &limits, &mut self.swept);
                 Ok((total, steps.len()))
             }
             WalkMode::MoveTo => {
@@ -1189,33 +1205,34 @@ impl<M: VolumeMap + ?Sized, D: DepthSource> MotionExecutor<M> for NaoqiExecutor<
         self.odometry.feet()
     }
 
-    /// The body cylinder ([`NaoqiConfig::body_radius`]) at the odometry feet
-    /// pose; none when the odometry cannot be read (the planner then sees
-    /// the map as it is, and the next call to the robot reports the error).
+    /// The body's collision shapes at standing (the robot stands whenever
+    /// the planner asks), each a box in the feet frame, at the odometry
+    /// feet pose; none when the odometry cannot be read (the planner then
+    /// sees the map as it is, and the next call to the robot reports the
+    /// error).
     fn body_regions(&self) -> Vec<FreeRegion> {
-        self.feet_cylinder(self.config.body_radius)
-    }
-
-    /// The blind cylinder ([`NaoqiConfig::blind_radius`]) at the odometry
-    /// feet pose, as the simulated NAO's; none when the odometry cannot be read.
-    fn blind_regions(&self) -> Vec<FreeRegion> {
-        self.feet_cylinder(self.config.blind_radius)
-    }
-}
-
-impl<D: DepthSource> NaoqiExecutor<D> {
-    /// A vertical cylinder of `radius` around the feet now (from -1 m to 3 m,
-    /// as the simulated NAO's); empty when the odometry cannot be read.
-    fn feet_cylinder(&self, radius: f64) -> Vec<FreeRegion> {
         match self.odometry.feet() {
-            Ok(f) => vec![FreeRegion::Cylinder {
-                center: Point2::new(f.x, f.y),
-                radius,
-                z_min: -1.0,
-                z_max: 3.0,
-            }],
+            Ok(f) => self.body.iter().map(|b| b.at(&f)).collect(),
             Err(_) => Vec::new(),
         }
+    }
+
+    /// The walking body's hull at the odometry feet pose and along every
+    /// footstep walk that finished ([`WalkMode::FootSteps`]; a `moveTo`
+    /// walk's path is ALMotion's own, so only where it ended counts), and
+    /// the start clearance ([`NaoqiConfig::start_clearance`]) at the start.
+    fn blind_regions(&self) -> Vec<FreeRegion> {
+        let mut out = Vec::with_capacity(self.swept.len() + 2);
+        if let Ok(f) = self.odometry.feet() {
+            out.extend(crate::known_free::swept_regions(&self.hull, &[f]));
+        }
+        out.extend(crate::known_free::swept_regions(&self.hull, &self.swept));
+        out.extend(crate::known_free::start_region(
+            &self.start,
+            self.config.start_clearance,
+            crate::sim_executor::START_CLEARANCE_TOP,
+        ));
+        out
     }
 }
 
@@ -1241,9 +1258,8 @@ mod tests {
     fn config_defaults_match_the_simulated_nao() {
         let q = NaoqiConfig::default();
         let s = crate::sim_executor::SimNaoConfig::default();
-        assert_eq!(q.blind_radius, s.blind_radius);
-        assert_eq!(q.blind_radius, 0.6);
-        assert_eq!(q.body_radius, s.body_radius);
+        assert_eq!(q.start_clearance, s.start_clearance);
+        assert_eq!(q.start_clearance, 0.6);
         assert_eq!(q.sweep, s.sweep);
         q.validate().unwrap();
     }
@@ -1253,24 +1269,24 @@ mod tests {
         let cases: Vec<(NaoqiConfig, &str)> = vec![
             (
                 NaoqiConfig {
-                    blind_radius: -0.1,
+                    start_clearance: -0.1,
                     ..NaoqiConfig::default()
                 },
-                "blind_radius",
+                "start_clearance",
             ),
             (
                 NaoqiConfig {
-                    blind_radius: f64::NAN,
+                    start_clearance: f64::NAN,
                     ..NaoqiConfig::default()
                 },
-                "blind_radius",
+                "start_clearance",
             ),
             (
                 NaoqiConfig {
-                    body_radius: f64::INFINITY,
+                    start_clearance: f64::INFINITY,
                     ..NaoqiConfig::default()
                 },
-                "body_radius",
+                "start_clearance",
             ),
             (
                 NaoqiConfig {
