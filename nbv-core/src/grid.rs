@@ -588,6 +588,7 @@ impl VoxelGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector3;
 
     fn grid(w: usize, h: usize, occ: &[(usize, usize)]) -> Grid2D<bool> {
         let mut g = Grid2D::filled(Point2::origin(), 1.0, w, h, false).unwrap();
@@ -760,6 +761,64 @@ mod tests {
             };
             assert!(p.validate().is_err());
         }
+    }
+
+    #[test]
+    fn oriented_boxes_contain_and_meet_boxes() {
+        let r = FreeRegion::OrientedBox {
+            center: Point2::new(1.0, 2.0),
+            yaw: std::f64::consts::FRAC_PI_4,
+            half: Vector2::new(0.2, 0.1),
+            z_min: 0.0,
+            z_max: 0.5,
+        };
+        assert!(r.is_valid());
+        let along = |u: f64, v: f64, z: f64| {
+            let (s, c) = std::f64::consts::FRAC_PI_4.sin_cos();
+            Point3::new(1.0 + c * u - s * v, 2.0 + s * u + c * v, z)
+        };
+        assert!(r.contains(&along(0.19, 0.09, 0.2)));
+        assert!(!r.contains(&along(0.21, 0.0, 0.2)));
+        assert!(!r.contains(&along(0.0, 0.11, 0.2)));
+        assert!(!r.contains(&along(0.0, 0.0, 0.51)));
+        // Every sampled point inside lies in its own box; meets_box is
+        // never false where a point of the box is inside.
+        for k in 0..200 {
+            let (u, v) = ((k % 20) as f64 / 19.0 - 0.5, (k / 20) as f64 / 9.0 - 0.5);
+            let p = along(0.4 * u, 0.2 * v, 0.25);
+            let e = Vector3::new(0.005, 0.005, 0.005);
+            assert!(r.meets_box(&(p - e), &(p + e)), "{p}");
+        }
+        assert!(!r.meets_box(&Point3::new(2.0, 2.0, 0.0), &Point3::new(2.1, 2.1, 0.4)));
+        assert!(!r.meets_box(&Point3::new(0.9, 1.9, 0.6), &Point3::new(1.1, 2.1, 0.9)));
+        let mut bad = r;
+        if let FreeRegion::OrientedBox { half, .. } = &mut bad {
+            half.y = -0.1;
+        }
+        assert!(!bad.is_valid());
+    }
+
+    #[test]
+    fn free_regions_override_blind_regions_only_unknown() {
+        let cyl = |x: f64| FreeRegion::Cylinder {
+            center: Point2::new(x, 0.0),
+            radius: 0.2,
+            z_min: 0.0,
+            z_max: 1.0,
+        };
+        let p = GroundMapParams {
+            free_regions: vec![cyl(0.0)],
+            blind_regions: vec![cyl(1.0)],
+            ..GroundMapParams::default()
+        };
+        let body = Point3::new(0.1, 0.0, 0.5);
+        let swept = Point3::new(1.1, 0.0, 0.5);
+        let neither = Point3::new(2.0, 0.0, 0.5);
+        // the body: empty whatever was observed
+        assert!(p.counts_as_empty(&body, true) && p.counts_as_empty(&body, false));
+        // swept: only unknown space counts as empty
+        assert!(p.counts_as_empty(&swept, true) && !p.counts_as_empty(&swept, false));
+        assert!(!p.counts_as_empty(&neither, true));
     }
 
     #[test]

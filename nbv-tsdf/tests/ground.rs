@@ -1,5 +1,6 @@
 //! Derived maps (Section III-C, III-E) against brute-force definitions that
-//! read every voxel through `state`, on a fused scene with free regions, and
+//! read every voxel through `state`, on a fused scene with free and blind
+//! regions (the rule written out here, not through `FreeRegion`), and
 //! a hand-built map with known cells.
 #![allow(clippy::unwrap_used)]
 
@@ -60,11 +61,58 @@ fn params() -> GroundMapParams {
                 Aabb::new(Point3::new(0.3, 0.3, 0.2), Point3::new(0.6, 0.8, 0.5)).unwrap(),
             ),
         ],
+        // What the body swept: over the box obstacle (observed, so it still
+        // counts) and over unknown space behind it (which does not), and
+        // turned so that its axis-aligned bound holds voxels it does not.
+        blind_regions: vec![
+            FreeRegion::OrientedBox {
+                center: Point2::new(0.95, -0.35),
+                yaw: 0.6,
+                half: nbv_core::nalgebra::Vector2::new(0.3, 0.08),
+                z_min: 0.1,
+                z_max: 0.7,
+            },
+            FreeRegion::Cylinder {
+                center: Point2::new(1.3, 0.6),
+                radius: 0.15,
+                z_min: 0.0,
+                z_max: 1.0,
+            },
+        ],
         ..GroundMapParams::default()
     }
 }
 
-/// Every voxel centre of the grid with its state (free regions count as empty).
+/// Whether `c` lies in the oriented box or cylinder, written out here
+/// (not through `FreeRegion::contains`).
+fn inside(r: &FreeRegion, c: &Point3<f64>) -> bool {
+    match *r {
+        FreeRegion::OrientedBox {
+            center,
+            yaw,
+            half,
+            z_min,
+            z_max,
+        } => {
+            let d = c.xy() - center;
+            let (u, v) = (
+                d.x * yaw.cos() + d.y * yaw.sin(),
+                -d.x * yaw.sin() + d.y * yaw.cos(),
+            );
+            u.abs() <= half.x && v.abs() <= half.y && c.z >= z_min && c.z <= z_max
+        }
+        FreeRegion::Cylinder {
+            center,
+            radius,
+            z_min,
+            z_max,
+        } => (c.xy() - center).norm() <= radius && c.z >= z_min && c.z <= z_max,
+        FreeRegion::Box(b) => b.contains(c),
+    }
+}
+
+/// Every voxel centre of the grid with its state: free regions count as
+/// empty, unknown voxels of blind regions count as empty.
 fn voxels(map: &TsdfVolume, p: &GroundMapParams) -> Vec<(Point3<f64>, VoxelState)> {
     let d = map.dims();
     let mut out = Vec::new();
@@ -72,10 +120,13 @@ fn voxels(map: &TsdfVolume, p: &GroundMapParams) -> Vec<(Point3<f64>, VoxelState
         for j in 0..d[1] {
             for i in 0..d[0] {
                 let c = map.voxel_center(i as i64, j as i64, k as i64);
-                let s = if p.is_free_region(&c) {
+                let s = map.state(c);
+                let s = if p.free_regions.iter().any(|r| inside(r, &c))
+                    || (s == VoxelState::Unknown && p.blind_regions.iter().any(|r| inside(r, &c)))
+                {
                     VoxelState::Empty
                 } else {
-                    map.state(c)
+                    s
                 };
                 out.push((c, s));
             }
@@ -114,6 +165,19 @@ fn ground_maps_match_their_definition() {
     // The robot's cylinder is free.
     let (ci, cj) = g.m2d.cell_of(0.0, 0.0).unwrap();
     assert!(!g.m2d.get(ci, cj).unwrap());
+    // The blind regions matter both ways: the observed box obstacle under
+    // the oriented box stays occupied, and unknown cells there became free.
+    let (bi, bj) = g.m2d.cell_of(0.95, -0.35).unwrap();
+    assert!(occ[bj * w + bi] && *g.m2d.get(bi, bj).unwrap());
+    let bare = GroundMapParams {
+        blind_regions: Vec::new(),
+        ..p.clone()
+    };
+    let g0 = map.ground_maps(&bare).unwrap();
+    let freed = (0..w * h)
+        .filter(|&c| g0.m2d.data[c] && !g.m2d.data[c])
+        .count();
+    assert!(freed > 0, "the blind regions freed no cell");
 }
 
 #[test]
