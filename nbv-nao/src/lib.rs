@@ -10,6 +10,7 @@
 //! | [`generate`] | Section III-A | whole-body trajectories with nbv-kin's IK, the sub-trajectory cut, the standard and exploration sets |
 //! | [`library`] | Section III-A, III-B | [`PrimitiveLibrary`], its JSON format, [`nbv_core::PrimitiveView`]s for the view generator |
 //! | [`reach`] | Algorithm 1 line 20, Section III-E | [`NaoReachability`]: CheckMovPrimitiveCollisions + PlanWalkTo |
+//! | [`known_free`] | Section III-C, III-E | what is known free near the robot: its body's collision shapes now, the walking body's hull along the walked steps, the start clearance |
 //! | [`walk`] | Section III-E | [`WalkClearance`]: the whole body (arm swing included) kept clear of M'3D along a footstep plan |
 //!
 //! ```no_run

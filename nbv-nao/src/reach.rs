@@ -7,14 +7,14 @@
 //! the real robot.
 //!
 //! The robot's own body is never an obstacle: the cells and voxels it
-//! occupies now are freed by the planner (`MotionExecutor::body_regions`,
-//! see [`NaoReachability::body_regions`]) before M2D^e and M'3D are built.
+//! occupies now, and the unknown ones it has swept while walking, are freed
+//! by the planner (`MotionExecutor::body_regions` and `blind_regions`, see
+//! [`crate::known_free`]) before M2D^e and M'3D are built.
 
 use crate::error::NaoError;
 use crate::library::{PrimitiveLibrary, PrimitiveSet};
 use crate::model::NaoModel;
 use crate::walk::WalkClearance;
-use nalgebra::Point2;
 use nbv_core::{
     Candidate, ExecError, FeetPose, FreeRegion, PlanAttempt, PlanOutcome, PlanningContext,
     PrimitiveId, PrimitiveView, VolumeMap,
@@ -35,14 +35,6 @@ pub struct NaoPlan {
     /// `p_i`, the feet pose the primitive was checked at.
     pub feet_goal: FeetPose,
 }
-
-/// Radius of the vertical cylinder around the feet frame that the standing
-/// NAO occupies, metres (the support hull's farthest corner is 0.149 m from
-/// the feet frame; the primitives lean the torso at most about as far).
-pub const BODY_RADIUS: f64 = 0.22;
-/// Top of the body region, metres (the camera at standing is at about 0.55 m;
-/// a primitive does not raise it).
-pub const BODY_HEIGHT: f64 = 0.70;
 
 /// Collision check of primitives and footstep planning for the NAO.
 #[derive(Debug, Clone)]
@@ -93,15 +85,11 @@ impl NaoReachability {
         self.library.views(set)
     }
 
-    /// The region the standing robot occupies at `feet` (to be freed in the
-    /// planning maps).
-    pub fn body_regions(feet: FeetPose) -> Vec<FreeRegion> {
-        vec![FreeRegion::Cylinder {
-            center: Point2::new(feet.x, feet.y),
-            radius: BODY_RADIUS,
-            z_min: -0.05,
-            z_max: BODY_HEIGHT,
-        }]
+    /// The regions the standing robot's body occupies at `feet` (to be
+    /// freed in the planning maps): its collision shapes, each a box in the
+    /// feet frame ([`crate::known_free::body_regions`]).
+    pub fn body_regions(&self, feet: FeetPose) -> Result<Vec<FreeRegion>, NaoError> {
+        crate::known_free::body_regions(&self.model, &self.model.standing(), &feet)
     }
 
     /// CheckMovPrimitiveCollisions: every sample of primitive `id` with the

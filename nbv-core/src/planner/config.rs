@@ -50,7 +50,9 @@ pub struct PlannerConfig {
     /// the cap is never mistaken for low gain.
     pub max_checks_per_iteration: usize,
     /// Parameters of M2D, MU, M2D^e and M'3D (Table I defaults). The planner
-    /// adds the executor's body regions to `free_regions` each iteration.
+    /// adds the executor's body regions to `free_regions` and its swept
+    /// regions (`MotionExecutor::blind_regions`) to `blind_regions` each
+    /// iteration.
     pub ground: GroundMapParams,
     /// Whether line 12 skips remembered fruitless candidates (default
     /// `true`; see the planner's `memory` module docs: a candidate whose
