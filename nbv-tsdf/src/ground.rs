@@ -97,6 +97,24 @@ impl TsdfVolume {
         if xr.is_empty() || yr.is_empty() || zr.is_empty() {
             return 0;
         }
+        // Only the regions that may hold a voxel centre of this cell (a
+        // walk's swept regions are many; a cell meets a few).
+        let (local_free, local_blind);
+        let (regions, blind) = if regions.is_empty() && blind.is_empty() {
+            (regions, blind)
+        } else {
+            let lo = self.voxel_center(xr.start as i64, yr.start as i64, zr.start as i64);
+            let hi = self.voxel_center(xr.end as i64 - 1, yr.end as i64 - 1, zr.end as i64 - 1);
+            let pick = |rs: &[FreeRegion]| -> Vec<FreeRegion> {
+                rs.iter()
+                    .filter(|r| r.meets_box(&lo, &hi))
+                    .copied()
+                    .collect()
+            };
+            local_free = pick(regions);
+            local_blind = pick(blind);
+            (&local_free[..], &local_blind[..])
+        };
         let vs = self.cfg.voxel_size;
         let bx = (xr.start >> BLOCK_SHIFT)..=((xr.end - 1) >> BLOCK_SHIFT);
         let by = (yr.start >> BLOCK_SHIFT)..=((yr.end - 1) >> BLOCK_SHIFT);
@@ -112,6 +130,11 @@ impl TsdfVolume {
                         let hi = ((bb + 1) << BLOCK_SHIFT).min(r.end);
                         lo..hi
                     };
+                    // Regions only turn voxels empty: a block that can set
+                    // no new bit is skipped whether a region meets it or not.
+                    if s == 0 || (s | flags) == flags {
+                        continue;
+                    }
                     let (sx, sy, sz) = (sub(xr, bi), sub(yr, bj), sub(zr, bk));
                     let in_region = !(regions.is_empty() && blind.is_empty()) && {
                         let lo =
@@ -123,17 +146,12 @@ impl TsdfVolume {
                         );
                         regions.iter().chain(blind).any(|r| r.meets_box(&lo, &hi))
                     };
-                    if !in_region {
-                        if s == 0 || (s | flags) == flags {
-                            continue;
+                    if !in_region && self.index[b] == NO_BLOCK {
+                        flags |= HAS_UNKNOWN;
+                        if done(flags) {
+                            return flags;
                         }
-                        if self.index[b] == NO_BLOCK {
-                            flags |= HAS_UNKNOWN;
-                            if done(flags) {
-                                return flags;
-                            }
-                            continue;
-                        }
+                        continue;
                     }
                     let slot = self.index[b];
                     for k in sz.clone() {
