@@ -11,6 +11,7 @@
 //! | [`library`] | Section III-A, III-B | [`PrimitiveLibrary`], its JSON format, [`nbv_core::PrimitiveView`]s for the view generator |
 //! | [`reach`] | Algorithm 1 line 20, Section III-E | [`NaoReachability`]: CheckMovPrimitiveCollisions + PlanWalkTo |
 //! | [`log`] | | [`BodyLog`]: what an executor did (frame configurations, walks, clock), for recordings |
+//! | [`known_free`] | Section III-C, III-E | what is known free near the robot: its body's collision shapes now, the walking body's hull along the walked steps, the start clearance |
 //! | [`walk`] | Section III-E | [`WalkClearance`]: the whole body (arm swing included) kept clear of M'3D along a footstep plan |
 //!
 //! ```no_run
@@ -28,6 +29,7 @@ pub mod error;
 pub mod euler;
 pub mod generate;
 pub mod head_limits;
+pub mod known_free;
 pub mod library;
 pub mod log;
 pub mod model;
