@@ -7,7 +7,9 @@ mod footstep_common;
 
 use footstep_common::{block, check_plan, floor};
 use nbv_core::FeetPose;
-use nbv_kin::footstep::{FootstepError, FootstepParams, FootstepPlanner, Leg};
+use nbv_kin::footstep::{
+    FootstepError, FootstepMap, FootstepParams, FootstepPlanner, FootstepWorkspace, Leg,
+};
 
 #[test]
 fn open_floor_walks_straight() {
@@ -135,6 +137,16 @@ fn goal_behind_a_closed_wall_fails_fast() {
         FeetPose::new(5.0, 10.0, 0.0),
         FeetPose::new(15.0, 10.0, 0.0),
     );
+    // The bound of `plan` rejects it before the search; the search alone
+    // (`plan_on`) proves it too, from the heuristic, without expanding.
+    assert_eq!(r, Err(FootstepError::NotConnected));
+    let map = FootstepMap::new(&g, &planner.params).unwrap();
+    let r = planner.plan_on(
+        &map,
+        FeetPose::new(5.0, 10.0, 0.0),
+        FeetPose::new(15.0, 10.0, 0.0),
+        &mut FootstepWorkspace::default(),
+    );
     assert_eq!(r, Err(FootstepError::NoPath));
 }
 
@@ -151,6 +163,14 @@ fn goal_in_a_closed_room_fails_without_expanding() {
         &g,
         FeetPose::new(1.0, 1.0, 0.0),
         FeetPose::new(3.0, 3.0, 0.0),
+    );
+    assert_eq!(r, Err(FootstepError::NotConnected));
+    let map = FootstepMap::new(&g, &planner.params).unwrap();
+    let r = planner.plan_on(
+        &map,
+        FeetPose::new(1.0, 1.0, 0.0),
+        FeetPose::new(3.0, 3.0, 0.0),
+        &mut FootstepWorkspace::default(),
     );
     assert_eq!(r, Err(FootstepError::NoPath));
 }

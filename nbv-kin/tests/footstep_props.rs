@@ -33,8 +33,9 @@ proptest! {
         let params = FootstepParams { max_expansions: 10_000, ..Default::default() };
         let planner = FootstepPlanner::new(params.clone());
         let (s, t) = (FeetPose::new(sx, sy, st), FeetPose::new(gx, gy, gt));
-        let a = planner.plan(&g, s, t);
         let map = FootstepMap::new(&g, &params).unwrap();
+        // `plan` adds the bound; `plan_on` is the search alone.
+        let a = planner.plan_on(&map, s, t, &mut FootstepWorkspace::default());
         let mut ws = FootstepWorkspace::default();
         // Dirty the workspace with another query first.
         let _ = planner.plan_on(&map, t, s, &mut ws);

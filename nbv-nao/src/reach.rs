@@ -16,13 +16,16 @@ use crate::model::NaoModel;
 use crate::walk::WalkClearance;
 use nalgebra::Point2;
 use nbv_core::{
-    Candidate, ExecError, FeetPose, FreeRegion, PlanAttempt, PlanOutcome, PlanningContext,
+    Candidate, ExecError, FeetPose, FreeRegion, Grid2D, PlanAttempt, PlanOutcome, PlanningContext,
     PrimitiveId, PrimitiveView, VolumeMap,
 };
-use nbv_kin::footstep::{FootstepPlan, FootstepPlanner};
+use nbv_kin::footstep::{
+    FootstepError, FootstepMap, FootstepParams, FootstepPlan, FootstepPlanner, FootstepReach,
+    FootstepWorkspace,
+};
 use nbv_kin::{Configuration, GridContact, KinWorkspace, PosedShape};
 use serde::{Deserialize, Serialize};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// A reachability proof: the walk and the primitive to play at its end.
@@ -61,6 +64,31 @@ pub struct NaoReachability {
     /// unknown cell of M'3D while turning in place; cause not found yet);
     /// without it the standard method touches a barrier in Scenario 2.
     pub walk_clearance: Option<WalkClearance>,
+    /// The footstep planner's admissible bound for the last M2D^e seen
+    /// (built once per map, reused for every candidate of an iteration).
+    walk_cache: WalkCache,
+}
+
+/// The last M2D^e that [`NaoReachability::plan`] planned on, with its
+/// [`FootstepReach`] and the footstep parameters it was built with. A
+/// query on an equal grid and equal parameters reuses it; anything else
+/// rebuilds it. Cloning gives an empty cache.
+#[derive(Debug, Default)]
+struct WalkCache {
+    slot: Mutex<Option<Arc<CachedReach>>>,
+}
+
+#[derive(Debug)]
+struct CachedReach {
+    grid: Grid2D<bool>,
+    params: FootstepParams,
+    reach: FootstepReach,
+}
+
+impl Clone for WalkCache {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
 }
 
 impl From<NaoError> for ExecError {
@@ -85,7 +113,59 @@ impl NaoReachability {
             library,
             planner: FootstepPlanner::default(),
             walk_clearance: Some(WalkClearance::default()),
+            walk_cache: WalkCache::default(),
         })
+    }
+
+    /// PlanWalkTo on `grid` (M2D^e): the footstep planner with its
+    /// admissible bound ([`FootstepPlanner::plan_on_bounded`]), the bound
+    /// built once per map and parameters and reused while they stay the
+    /// same. A goal the bound rejects is [`FootstepError::NotConnected`]
+    /// without a search; every other query gives what
+    /// [`FootstepPlanner::plan`] gives.
+    pub fn plan_walk(
+        &self,
+        grid: &Grid2D<bool>,
+        start: FeetPose,
+        goal: FeetPose,
+    ) -> Result<FootstepPlan, FootstepError> {
+        let params = &self.planner.params;
+        let map = FootstepMap::new(grid, params)?;
+        let cached = {
+            // A poisoned lock only means another thread panicked while it
+            // held the slot; the slot holds a complete value or nothing.
+            let slot = self
+                .walk_cache
+                .slot
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            slot.as_ref()
+                .filter(|c| c.grid == *grid && c.params == *params)
+                .cloned()
+        };
+        let cached = match cached {
+            Some(c) => c,
+            None => {
+                let c = Arc::new(CachedReach {
+                    grid: grid.clone(),
+                    params: params.clone(),
+                    reach: FootstepReach::new(&map, params)?,
+                });
+                *self
+                    .walk_cache
+                    .slot
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner()) = Some(Arc::clone(&c));
+                c
+            }
+        };
+        self.planner.plan_on_bounded(
+            &map,
+            &cached.reach,
+            start,
+            goal,
+            &mut FootstepWorkspace::default(),
+        )
     }
 
     /// The views of one set for the view generator (id, `F_T_C`, duration).
@@ -154,7 +234,9 @@ impl NaoReachability {
 
     /// Algorithm 1 line 20 for one candidate: the collision check of its
     /// primitive at `p_i` against `ctx.collision`, then (only if it passes)
-    /// the footstep plan from `ctx.feet` to `p_i` on `ctx.ground.m2d_e` and
+    /// the footstep plan from `ctx.feet` to `p_i` on `ctx.ground.m2d_e`
+    /// ([`Self::plan_walk`]: the footstep planner after its admissible
+    /// bound) and
     /// the whole-body check of that plan against `ctx.collision`
     /// ([`Self::walk_clearance`]; a plan that fails it is
     /// `WalkInfeasible`), each timed (the whole-body check counts as
@@ -183,7 +265,7 @@ impl NaoReachability {
             });
         }
         let t1 = Instant::now();
-        let walk = self.planner.plan(&ctx.ground.m2d_e, ctx.feet, c.feet);
+        let walk = self.plan_walk(&ctx.ground.m2d_e, ctx.feet, c.feet);
         let outcome = match walk {
             Ok(footsteps) => {
                 let obstruction = match &self.walk_clearance {

@@ -16,6 +16,12 @@
 //!   a 2D Dijkstra distance-to-goal heuristic computed once per query; final
 //!   goal-directed adjustment steps reach the goal tolerance.
 //!
+//! - [`FootstepReach`]: an admissible infeasibility test, once per map: the
+//!   components of the cells where a foot centre may stand, linked by single
+//!   steps; [`FootstepPlanner::plan_on_bounded`] rejects a goal outside the
+//!   start's component at once ([`FootstepError::NotConnected`]) instead of
+//!   searching until the budget runs out.
+//!
 //! FilterPoses' test "the current and the goal cell are connected through
 //! free cells of M2D^e" (one flood fill per map, O(1) per query) is
 //! [`nbv_core::Connectivity`], re-exported here as [`Connectivity`].
@@ -36,11 +42,13 @@
 mod heuristic;
 mod map;
 mod params;
+mod reach;
 mod search;
 mod types;
 
 pub use map::FootstepMap;
 pub use nbv_core::Connectivity;
 pub use params::{nao_step_set, FootstepParams, StepLimits, StepOffset};
+pub use reach::FootstepReach;
 pub use search::{foot_of, step_offset, FootstepPlanner, FootstepWorkspace};
 pub use types::{Footstep, FootstepError, FootstepPlan, Leg};

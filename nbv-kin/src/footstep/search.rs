@@ -27,6 +27,7 @@
 use super::heuristic::{dijkstra, Item};
 use super::map::FootstepMap;
 use super::params::{FootstepParams, StepOffset};
+use super::reach::FootstepReach;
 use super::types::{Footstep, FootstepError, FootstepPlan, Leg};
 use nbv_core::geom::wrap_angle;
 use nbv_core::{FeetPose, Grid2D};
@@ -245,8 +246,8 @@ impl FootstepPlanner {
 
     /// Plans footsteps from the feet midpoint pose `start` to `goal` on
     /// `occupied` (M2D^e, `true` = occupied; outside the grid counts as
-    /// occupied). Convenience for [`FootstepMap::new`] + [`Self::plan_on`]
-    /// with a fresh workspace.
+    /// occupied). Convenience for [`FootstepMap::new`], [`FootstepReach::new`]
+    /// and [`Self::plan_on_bounded`] with a fresh workspace.
     pub fn plan(
         &self,
         occupied: &Grid2D<bool>,
@@ -254,7 +255,8 @@ impl FootstepPlanner {
         goal: FeetPose,
     ) -> Result<FootstepPlan, FootstepError> {
         let map = FootstepMap::new(occupied, &self.params)?;
-        self.plan_on(&map, start, goal, &mut FootstepWorkspace::default())
+        let reach = FootstepReach::new(&map, &self.params)?;
+        self.plan_on_bounded(&map, &reach, start, goal, &mut FootstepWorkspace::default())
     }
 
     /// Whether both feet of the midpoint pose `mid` are free on `map`.
@@ -268,6 +270,35 @@ impl FootstepPlanner {
     pub fn plan_on(
         &self,
         map: &FootstepMap<'_>,
+        start: FeetPose,
+        goal: FeetPose,
+        ws: &mut FootstepWorkspace,
+    ) -> Result<FootstepPlan, FootstepError> {
+        self.plan_impl(map, None, start, goal, ws)
+    }
+
+    /// [`Self::plan_on`] with the admissible infeasibility test `reach`
+    /// (built for the same `map` and these parameters, see
+    /// [`FootstepReach`]) between the checks of the start and goal feet and
+    /// the search: a goal that no plan can reach is
+    /// [`FootstepError::NotConnected`] at once, without a search. Every
+    /// other query gives what [`Self::plan_on`] gives. Errors with
+    /// [`FootstepError::InvalidMap`] when `reach` was built for another map.
+    pub fn plan_on_bounded(
+        &self,
+        map: &FootstepMap<'_>,
+        reach: &FootstepReach,
+        start: FeetPose,
+        goal: FeetPose,
+        ws: &mut FootstepWorkspace,
+    ) -> Result<FootstepPlan, FootstepError> {
+        self.plan_impl(map, Some(reach), start, goal, ws)
+    }
+
+    fn plan_impl(
+        &self,
+        map: &FootstepMap<'_>,
+        reach: Option<&FootstepReach>,
         start: FeetPose,
         goal: FeetPose,
         ws: &mut FootstepWorkspace,
@@ -327,6 +358,16 @@ impl FootstepPlanner {
                 expanded: 0,
                 weight: 1.0,
             });
+        }
+        if let Some(reach) = reach {
+            if !reach.matches(map) {
+                return Err(FootstepError::InvalidMap {
+                    what: "the FootstepReach was built for another map",
+                });
+            }
+            if !reach.may_reach(&start, &goal) {
+                return Err(FootstepError::NotConnected);
+            }
         }
 
         // Heuristic, once per query.

@@ -117,6 +117,16 @@ pub enum FootstepError {
     /// exhausted, or the goal is not connected to the start through free cells).
     #[error("no collision-free footstep path exists from the start to the goal")]
     NoPath,
+    /// The admissible bound [`FootstepReach`](super::FootstepReach) proves
+    /// that no plan exists, before any search: the goal feet are not
+    /// connected to the start feet through cells of M2D^e where a foot can
+    /// stand, one step apart at most.
+    #[error(
+        "goal not connected to start in M2D^e: no chain of cells where a foot can stand \
+         (each at most one step from the last) joins the start feet to the goal feet; \
+         the goal is enclosed, or only passages narrower than a foot lead to it"
+    )]
+    NotConnected,
     /// The expansion budget (or the wall-time safety cap) ran out before any
     /// plan was found. The message leaves the wall time out (it is in
     /// `elapsed_s`), so that a run report that records it stays the same
