@@ -211,11 +211,32 @@ fn a_walled_in_goal_is_walk_infeasible() {
     let a = r
         .plan(&ctx, &candidate(FeetPose::new(3.0, 1.5, 0.0), id))
         .unwrap();
-    assert!(
-        matches!(a.outcome, PlanOutcome::WalkInfeasible { .. }),
-        "{:?}",
-        a.outcome
-    );
+    // The footstep planner's bound rejects it without a search, and says so.
+    match &a.outcome {
+        PlanOutcome::WalkInfeasible { reason } => assert!(
+            reason.contains("goal not connected to start in M2D^e"),
+            "{reason}"
+        ),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn the_walk_bound_follows_the_map() {
+    // The bound is cached per M2D^e: a query on another map must not reuse it.
+    let r = reach();
+    let (walled, _) = maps(&[(1.8, -1.0, 2.0, 4.0)]);
+    let (open, _) = maps(&[]);
+    let (s, t) = (FeetPose::new(1.0, 1.5, 0.0), FeetPose::new(3.0, 1.5, 0.0));
+    for _ in 0..2 {
+        assert_eq!(
+            r.plan_walk(&walled.m2d_e, s, t),
+            Err(nbv_kin::footstep::FootstepError::NotConnected)
+        );
+        let plan = r.plan_walk(&open.m2d_e, s, t).unwrap();
+        assert!(!plan.steps.is_empty());
+        assert_eq!(plan, r.planner.plan(&open.m2d_e, s, t).unwrap());
+    }
 }
 
 #[test]
