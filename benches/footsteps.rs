@@ -5,7 +5,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use nbv::core::nalgebra::Point2;
 use nbv::core::{FeetPose, Grid2D};
-use nbv::kin::footstep::{FootstepMap, FootstepPlanner, FootstepWorkspace};
+use nbv::kin::footstep::{FootstepMap, FootstepPlanner, FootstepReach, FootstepWorkspace};
 use std::hint::black_box;
 
 fn block(g: &mut Grid2D<bool>, x0: f64, y0: f64, x1: f64, y1: f64) {
@@ -104,6 +104,10 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("map_20x20m_prepare", |b| {
         b.iter(|| FootstepMap::new(black_box(&l), &planner.params).expect("map"))
+    });
+    // The admissible bound of PlanWalkTo, built once per map (in `plan` above).
+    g.bench_function("map_20x20m_reach_bound", |b| {
+        b.iter(|| FootstepReach::new(black_box(&map), &planner.params).expect("bound"))
     });
     g.finish();
 }

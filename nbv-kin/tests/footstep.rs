@@ -321,4 +321,13 @@ fn timing_probe() {
             .map(|p| (p.expanded, p.steps.len(), p.cost, p.weight)),
         t0.elapsed()
     );
+    // The admissible bound alone (included in `plan` above).
+    let map = FootstepMap::new(&g, &planner.params).unwrap();
+    let t0 = std::time::Instant::now();
+    let reach = nbv_kin::footstep::FootstepReach::new(&map, &planner.params).unwrap();
+    println!(
+        "20m bound: {} components in {:?}",
+        reach.components(),
+        t0.elapsed()
+    );
 }

@@ -139,8 +139,9 @@ impl Dsu {
 impl FootstepReach {
     /// Labels the standable cells of `map` and links them by single steps
     /// of `params` (step limits, foot size, separation and goal tolerance).
-    /// O(cells) plus a short search around obstacles; a few milliseconds on
-    /// a 200 x 200 map. Errors on invalid `params`.
+    /// O(cells) plus a short search around obstacles (criterion bench
+    /// `footsteps_large/map_20x20m_reach_bound`, BENCHMARKS.md). Errors on
+    /// invalid `params`.
     pub fn new(map: &FootstepMap<'_>, params: &FootstepParams) -> Result<Self, FootstepError> {
         params.validate()?;
         let g = map.grid();
@@ -151,7 +152,7 @@ impl FootstepReach {
 
         // Disc inscribed in the sole, and its test lattice.
         let r_in = 0.5 * params.foot_length.min(params.foot_width);
-        let m = ((c / (SQRT_2 * 0.1 * r_in)).ceil() as usize).clamp(1, 16);
+        let m = ((c / (SQRT_2 * 0.25 * r_in)).ceil() as usize).clamp(1, 16);
         let sub = c / m as f64;
         let delta = sub / SQRT_2;
         let r = r_in - delta - SLACK;
@@ -254,21 +255,33 @@ impl FootstepReach {
                 })
             })
         };
-        for k in 0..w * h {
-            if !standable[k] {
-                continue;
-            }
-            let mut gap_next = false;
-            for n in neighbours(k) {
-                if standable[n] {
-                    if n > k {
-                        dsu.union(k as u32, n as u32);
+        for j in 0..h {
+            for i in 0..w {
+                let k = j * w + i;
+                if !standable[k] {
+                    continue;
+                }
+                // Forward neighbours only (each pair once): right, and the
+                // three above.
+                if i + 1 < w && standable[k + 1] {
+                    dsu.union(k as u32, (k + 1) as u32);
+                }
+                if j + 1 < h {
+                    let up = k + w;
+                    if standable[up] {
+                        dsu.union(k as u32, up as u32);
                     }
-                } else if free_gap(n) {
-                    gap_next = true;
+                    if i + 1 < w && standable[up + 1] {
+                        dsu.union(k as u32, (up + 1) as u32);
+                    }
+                    if i > 0 && standable[up - 1] {
+                        dsu.union(k as u32, (up - 1) as u32);
+                    }
                 }
             }
-            if !gap_next {
+        }
+        for k in 0..w * h {
+            if !standable[k] || !neighbours(k).any(free_gap) {
                 continue;
             }
             let (ci, cj) = ((k % w) as f64, (k / w) as f64);
