@@ -101,8 +101,9 @@ fn parallel_equals_serial() {
 }
 
 /// Ignored in CI: the random and oracle methods try many candidates whose
-/// walk plans fail, and each failed footstep search is costly (BENCHMARKS.md);
-/// run with `-- --ignored`.
+/// walks fail, and each footstep search is costly, most of them successful
+/// searches whose plans the whole-body clearance check then rejects
+/// (BENCHMARKS.md); run with `-- --ignored`.
 #[test]
 #[ignore]
 fn oracle_bounds_proposed_and_random() {
