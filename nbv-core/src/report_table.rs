@@ -278,27 +278,13 @@ mod tests {
     #[test]
     fn exact_evaluations_are_shown_beside_the_evaluated_views() {
         let it = |behavior, evaluated, exactly| IterationRecord {
-            index: 0,
-            behavior,
-            feet_before: crate::FeetPose::default(),
             generated: 2 * evaluated,
             filtered: evaluated,
             evaluated,
             evaluated_exactly: exactly,
             bounded_only: evaluated - exactly,
-            collision_checked: 0,
-            walk_planned: 0,
-            best_gain: None,
-            checks: Vec::new(),
-            chosen: None,
-            execution: None,
-            gain_after_observation: None,
-            repeats_skipped: 0,
-            frames: 0,
-            rejected_frames: 0,
-            unknown_poi_voxels: 0,
             outcome: crate::IterationOutcome::LowGainSwitch,
-            durations_s: Default::default(),
+            ..IterationRecord::new(0, behavior, crate::FeetPose::default())
         };
         let mut old = it(Behavior::Exploration, 30, 0);
         old.bounded_only = 0; // written before the counts were recorded

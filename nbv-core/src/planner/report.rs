@@ -163,6 +163,38 @@ pub struct IterationRecord {
     pub durations_s: StepDurations,
 }
 
+impl IterationRecord {
+    /// The record of iteration `index` as it starts: the behaviour and the
+    /// feet pose it runs from, every count 0, nothing chosen or executed,
+    /// zero durations and the outcome `Terminated` until the iteration
+    /// says otherwise.
+    pub fn new(index: usize, behavior: Behavior, feet_before: FeetPose) -> Self {
+        Self {
+            index,
+            behavior,
+            feet_before,
+            generated: 0,
+            filtered: 0,
+            evaluated: 0,
+            evaluated_exactly: 0,
+            bounded_only: 0,
+            collision_checked: 0,
+            walk_planned: 0,
+            best_gain: None,
+            checks: Vec::new(),
+            chosen: None,
+            execution: None,
+            gain_after_observation: None,
+            repeats_skipped: 0,
+            frames: 0,
+            rejected_frames: 0,
+            unknown_poi_voxels: 0,
+            outcome: IterationOutcome::Terminated,
+            durations_s: StepDurations::default(),
+        }
+    }
+}
+
 /// Why a run ended.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "reason")]
@@ -250,27 +282,9 @@ mod tests {
 
     fn record(index: usize, unknown: usize, outcome: IterationOutcome) -> IterationRecord {
         IterationRecord {
-            index,
-            behavior: Behavior::Target,
-            feet_before: FeetPose::default(),
-            generated: 0,
-            filtered: 0,
-            evaluated: 0,
-            evaluated_exactly: 0,
-            bounded_only: 0,
-            collision_checked: 0,
-            walk_planned: 0,
-            best_gain: None,
-            checks: Vec::new(),
-            chosen: None,
-            execution: None,
-            gain_after_observation: None,
-            repeats_skipped: 0,
-            frames: 0,
-            rejected_frames: 0,
             unknown_poi_voxels: unknown,
             outcome,
-            durations_s: StepDurations::default(),
+            ..IterationRecord::new(index, Behavior::Target, FeetPose::default())
         }
     }
 
