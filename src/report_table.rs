@@ -2,7 +2,7 @@
 //! re-exported here) with the paper's column beside each run's
 //! ([`render_table_beside_paper`], [`TABLE_II`], with the rows the table
 //! does not have taken from Section IV-B's text or left `-`), and the
-//! column of a simulated scenario run ([`column`]).
+//! column of a simulated scenario run ([`column()`]).
 //!
 //! ```
 //! use nbv::core::RunReport;
