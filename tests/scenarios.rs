@@ -75,19 +75,7 @@ fn shared(scene: &'static str, method: Method) -> &'static ScenarioRun {
 
 /// The report without wall-clock times (robot times and everything else stay).
 fn without_wall_times(r: &RunReport) -> RunReport {
-    let mut r = r.clone();
-    r.wall_s = 0.0;
-    for it in &mut r.iterations {
-        let d = &mut it.durations_s;
-        d.generate_2d_map = 0.0;
-        d.gen_poi_view_poses = 0.0;
-        d.gen_exploration_view_poses = 0.0;
-        d.filter_poses = 0.0;
-        d.evaluate_poses = 0.0;
-        d.check_mov_primitive_collisions = 0.0;
-        d.plan_walk_to = 0.0;
-    }
-    r
+    r.without_wall_times()
 }
 
 fn final_unknown(r: &RunReport) -> usize {

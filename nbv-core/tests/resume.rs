@@ -9,19 +9,8 @@ mod common;
 use common::*;
 use nbv_core::{Behavior, Event, PlannerConfig, PlannerState, RunReport, Termination};
 
-fn without_wall(mut r: RunReport) -> RunReport {
-    r.wall_s = 0.0;
-    for it in &mut r.iterations {
-        let d = &mut it.durations_s;
-        d.generate_2d_map = 0.0;
-        d.gen_poi_view_poses = 0.0;
-        d.gen_exploration_view_poses = 0.0;
-        d.filter_poses = 0.0;
-        d.evaluate_poses = 0.0;
-        d.check_mov_primitive_collisions = 0.0;
-        d.plan_walk_to = 0.0;
-    }
-    r
+fn without_wall(r: RunReport) -> RunReport {
+    r.without_wall_times()
 }
 
 /// Three views whose observations reveal nothing: each executed one is

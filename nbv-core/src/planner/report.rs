@@ -261,6 +261,29 @@ pub struct RunReport {
 }
 
 impl RunReport {
+    /// This report with every wall-clock time set to 0 (the run's
+    /// `wall_s` and the planner's own step durations; the robot times
+    /// `walk_to`, `execute_mov_primitive` and `observation` stay): two runs
+    /// with the same seed and inputs give equal reports once both are
+    /// stripped, whatever the machine and its load.
+    pub fn without_wall_times(&self) -> RunReport {
+        let mut r = self.clone();
+        r.wall_s = 0.0;
+        for it in &mut r.iterations {
+            let d = &mut it.durations_s;
+            d.generate_2d_map = 0.0;
+            d.gen_poi_view_poses = 0.0;
+            d.gen_exploration_view_poses = 0.0;
+            d.filter_poses = 0.0;
+            d.evaluate_poses = 0.0;
+            d.check_mov_primitive_collisions = 0.0;
+            d.plan_walk_to = 0.0;
+        }
+        r
+    }
+}
+
+impl RunReport {
     /// Unknown POI voxels after the initial scan and after each iteration (Fig. 11's curve).
     pub fn unknown_curve(&self) -> Vec<usize> {
         std::iter::once(self.initial_unknown_poi_voxels)
