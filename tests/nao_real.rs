@@ -95,15 +95,41 @@ fn run(exe: &Path, url: &str, depth: &Path, out: &Path, extra: &[&str]) -> Outpu
     Command::new(exe).args(&args).output().unwrap()
 }
 
+/// What a run test needs: the example, a fresh fake NAOqi, a TUM directory
+/// of 64 x 48 frames and an output folder (not created), all named by
+/// `tag`; `None` (the test passes, having said why) when the example or
+/// libqi is missing.
+fn rig(tag: &str) -> Option<(PathBuf, fake::FakeNaoqi, PathBuf, PathBuf)> {
+    let exe = example()?;
+    let f = fake::FakeNaoqi::start(tag)?;
+    let depth = tum_dir(64, 48, tag);
+    let out = std::env::temp_dir().join(format!("nbv-nao-real-out-{tag}-{}", std::process::id()));
+    Some((exe, f, depth, out))
+}
+
+/// Makes the fake NAOqi answer the first `setFootSteps` with `fault`
+/// (`fall`, `crash`).
+fn fault_on_first_walk(url: &str, fault: &str) {
+    let s = nbv::nao::qi::Session::connect(url, Default::default()).unwrap();
+    s.service("FakeNaoqi")
+        .unwrap()
+        .call(
+            "inject",
+            &[
+                nbv::nao::qi::Value::str("setFootSteps"),
+                nbv::nao::qi::Value::str(fault),
+                nbv::nao::qi::Value::Int32(0),
+            ],
+        )
+        .unwrap();
+}
+
 #[test]
 fn bad_settings_are_refused_with_nothing_sent() {
-    let Some(exe) = example() else { return };
-    let Some(f) = fake::FakeNaoqi::start("bad_settings_are_refused_with_nothing_sent") else {
+    let Some((exe, f, depth, out)) = rig("bad") else {
         return;
     };
-    let depth = tum_dir(64, 48, "bad");
     let small = tum_dir(16, 12, "small");
-    let out = std::env::temp_dir().join(format!("nbv-nao-real-out-bad-{}", std::process::id()));
     let cases: Vec<(Vec<&str>, &Path, &str)> = vec![
         (vec!["--voxel-size", "0"], &depth, "--voxel-size"),
         (vec!["--voxel-size", "-1"], &depth, "--voxel-size"),
@@ -131,24 +157,10 @@ fn bad_settings_are_refused_with_nothing_sent() {
 
 #[test]
 fn a_fall_on_a_walk_ends_the_run_with_a_fault_and_the_outputs() {
-    let Some(exe) = example() else { return };
-    let Some(f) = fake::FakeNaoqi::start("a_fall_on_a_walk_ends_the_run") else {
+    let Some((exe, f, depth, out)) = rig("fall") else {
         return;
     };
-    let depth = tum_dir(64, 48, "fall");
-    let out = std::env::temp_dir().join(format!("nbv-nao-real-out-fall-{}", std::process::id()));
-    let s = nbv::nao::qi::Session::connect(&f.url, Default::default()).unwrap();
-    s.service("FakeNaoqi")
-        .unwrap()
-        .call(
-            "inject",
-            &[
-                nbv::nao::qi::Value::str("setFootSteps"),
-                nbv::nao::qi::Value::str("fall"),
-                nbv::nao::qi::Value::Int32(0),
-            ],
-        )
-        .unwrap();
+    fault_on_first_walk(&f.url, "fall");
     let o = run(&exe, &f.url, &depth, &out, &["--max-iterations", "5"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{err}");
@@ -167,24 +179,10 @@ fn a_fall_on_a_walk_ends_the_run_with_a_fault_and_the_outputs() {
 
 #[test]
 fn a_killed_robot_ends_the_run_with_a_fault_and_the_outputs() {
-    let Some(exe) = example() else { return };
-    let Some(f) = fake::FakeNaoqi::start("a_killed_robot_ends_the_run") else {
+    let Some((exe, f, depth, out)) = rig("crash") else {
         return;
     };
-    let depth = tum_dir(64, 48, "crash");
-    let out = std::env::temp_dir().join(format!("nbv-nao-real-out-crash-{}", std::process::id()));
-    let s = nbv::nao::qi::Session::connect(&f.url, Default::default()).unwrap();
-    s.service("FakeNaoqi")
-        .unwrap()
-        .call(
-            "inject",
-            &[
-                nbv::nao::qi::Value::str("setFootSteps"),
-                nbv::nao::qi::Value::str("crash"),
-                nbv::nao::qi::Value::Int32(0),
-            ],
-        )
-        .unwrap();
+    fault_on_first_walk(&f.url, "crash");
     let o = run(&exe, &f.url, &depth, &out, &["--max-iterations", "5"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{err}");
@@ -221,12 +219,9 @@ fn a_recorded_run_reads_back_with_foxglove_mcap() {
         eprintln!("SKIPPED: {} is missing (run .ci/setup)", python.display());
         return;
     }
-    let Some(exe) = example() else { return };
-    let Some(f) = fake::FakeNaoqi::start("a_recorded_run_reads_back") else {
+    let Some((exe, f, depth, out)) = rig("record") else {
         return;
     };
-    let depth = tum_dir(64, 48, "record");
-    let out = std::env::temp_dir().join(format!("nbv-nao-real-out-rec-{}", std::process::id()));
     let mcap = out.with_extension("mcap");
     let o = run(
         &exe,
@@ -258,12 +253,9 @@ fn a_recorded_run_reads_back_with_foxglove_mcap() {
 /// recording file is created first.
 #[test]
 fn a_record_file_that_cannot_be_written_is_refused_with_nothing_sent() {
-    let Some(exe) = example() else { return };
-    let Some(f) = fake::FakeNaoqi::start("a_record_file_that_cannot_be_written") else {
+    let Some((exe, f, depth, out)) = rig("norec") else {
         return;
     };
-    let depth = tum_dir(64, 48, "norec");
-    let out = std::env::temp_dir().join(format!("nbv-nao-real-out-norec-{}", std::process::id()));
     let o = run(
         &exe,
         &f.url,
