@@ -246,7 +246,10 @@ impl<E> OracleGain<E> {
                     .iter()
                     .map(|&a| {
                         c.view
-                            * nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), a)
+                            * nalgebra::UnitQuaternion::from_axis_angle(
+                                &nalgebra::Vector3::x_axis(),
+                                a,
+                            )
                     })
                     .collect();
                 let seen = probe

@@ -1,8 +1,11 @@
-//! The benchmark: CI-sized suites, sanity of the baselines, determinism,
-//! typed errors; and (ignored) the closed loop's figures on 40 generated scenes.
+//! The benchmark: CI-sized suites, sanity of the baselines (the oracle
+//! bounds the proposed and random methods on the paper suite; it covers an
+//! analytic cube), determinism, typed errors; and (ignored) the larger
+//! oracle sanity and the closed loop's figures on 40 generated scenes.
 
 use nbv_bench::{
     mean_sd, run_suite, summary_markdown, write_outputs, BenchError, BenchOptions, Method, Suite,
+    SuiteResults,
 };
 use std::path::PathBuf;
 
@@ -100,40 +103,176 @@ fn parallel_equals_serial() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Ignored in CI: the random and oracle methods try many candidates whose
-/// walks fail, and each footstep search is costly, most of them successful
-/// searches whose plans the whole-body clearance check then rejects
-/// (BENCHMARKS.md); run with `-- --ignored`.
+/// Mean coverage AUC of `m` over the successful runs of `res`.
+fn mean_auc(res: &SuiteResults, m: Method) -> f64 {
+    mean_sd(
+        &res.runs
+            .iter()
+            .filter(|r| r.method == m && r.error.is_none())
+            .map(|r| r.coverage_auc)
+            .collect::<Vec<_>>(),
+    )
+    .0
+}
+
+/// Every run succeeded and its coverage never drops.
+fn assert_runs_sane(res: &SuiteResults) {
+    for r in &res.runs {
+        assert!(
+            r.error.is_none(),
+            "{} {}: {:?}",
+            r.scene,
+            r.method.name(),
+            r.error
+        );
+        for w in r.coverage.windows(2) {
+            assert!(
+                w[1] >= w[0] - 1e-12,
+                "{} {}: coverage drops: {:?}",
+                r.scene,
+                r.method.name(),
+                r.coverage
+            );
+        }
+    }
+}
+
+/// Prints the AUC of every run and the means, returns (oracle, proposed, random).
+fn report_aucs(res: &SuiteResults) -> (f64, f64, f64) {
+    for r in &res.runs {
+        eprintln!(
+            "{} {}: AUC {:.3}, final {:.3}, {} NBVs, {}",
+            r.scene,
+            r.method.name(),
+            r.coverage_auc,
+            r.final_coverage,
+            r.iterations.len(),
+            r.termination
+        );
+    }
+    let (o, p, r) = (
+        mean_auc(res, Method::Oracle),
+        mean_auc(res, Method::Proposed),
+        mean_auc(res, Method::Random),
+    );
+    eprintln!("mean coverage AUC: oracle {o:.3}, proposed {p:.3}, random {r:.3}");
+    (o, p, r)
+}
+
+/// The repository root (the paper suite's scenes are under it).
+fn repo_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("the crate lies in the workspace")
+        .to_path_buf()
+}
+
+/// The sanity of the baselines on the paper suite at the CI set-up, 6 NBVs:
+/// the oracle's mean coverage AUC is at least the proposed method's and the
+/// random one's, and coverage never drops. In Scenario 2 the POI is hidden
+/// at the start and no TARGET view is acceptable: the run must explore to
+/// find the way round the barrier, where an oracle with nothing to rank by
+/// in EXPLORATION never saw the POI.
+#[test]
+fn oracle_bounds_proposed_and_random_on_the_paper_suite() {
+    let dir = tmp("oracle_paper");
+    let mut opts = ci_options(vec![Method::Proposed, Method::Random, Method::Oracle]);
+    opts.max_iterations = 6;
+    let res = run_suite(&Suite::Paper(repo_root()), &dir, &opts, &|_| {}).expect("suite");
+    assert_eq!(res.runs.len(), 6);
+    assert_runs_sane(&res);
+    let (o, p, r) = report_aucs(&res);
+    assert!(o >= p && o >= r, "oracle {o} proposed {p} random {r}");
+    // Scenario 2: the oracle reaches the POI (it used to stay at 0).
+    let s2 = res
+        .runs
+        .iter()
+        .find(|r| r.scene == "scenario2" && r.method == Method::Oracle)
+        .expect("scenario2 oracle run");
+    assert!(s2.final_coverage > 0.5, "{:?}", s2.coverage);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The larger version: the paper suite and generated scenes 3 and 4 at the
+/// CI set-up, 12 NBVs (minutes; the random and oracle methods try many
+/// candidates whose walks fail, and each footstep search is costly, see
+/// BENCHMARKS.md); run with `-- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn oracle_bounds_proposed_and_random() {
     let dir = tmp("oracle");
-    let suite = Suite::Generated {
-        count: 3,
-        first: 10,
-    };
     let mut opts = ci_options(vec![Method::Proposed, Method::Random, Method::Oracle]);
-    opts.max_iterations = 3;
-    let res = run_suite(&suite, &dir.join("scenes"), &opts, &|_| {}).expect("suite");
-    let auc = |m: Method| {
-        mean_sd(
-            &res.runs
-                .iter()
-                .filter(|r| r.method == m && r.error.is_none())
-                .map(|r| r.coverage_auc)
-                .collect::<Vec<_>>(),
-        )
-        .0
-    };
-    let (o, p, r) = (
-        auc(Method::Oracle),
-        auc(Method::Proposed),
-        auc(Method::Random),
-    );
-    eprintln!("mean coverage AUC: oracle {o:.3}, proposed {p:.3}, random {r:.3}");
-    assert!(o >= p && o >= r, "oracle {o} proposed {p} random {r}");
+    opts.max_iterations = 12;
+    let paper = run_suite(&Suite::Paper(repo_root()), &dir, &opts, &|_| {}).expect("paper");
+    let generated = run_suite(
+        &Suite::Generated { count: 2, first: 3 },
+        &dir.join("scenes"),
+        &opts,
+        &|_| {},
+    )
+    .expect("generated");
+    for res in [&paper, &generated] {
+        assert_runs_sane(res);
+        eprintln!("suite {}:", res.suite);
+        let (o, p, r) = report_aucs(res);
+        assert!(
+            o >= p && o >= r,
+            "{}: oracle {o} proposed {p} random {r}",
+            res.suite
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The analytic scene: a 30 cm cube on the floor in open space, in view
+/// from the start. The oracle's run covers at least 95 % of the cube's
+/// exposed faces (top and four sides) in 3 NBVs (the initial scan sees
+/// about half of them) and coverage never drops.
+#[test]
+fn oracle_covers_an_open_cube() {
+    let dir = tmp("cube");
+    let scenes = dir.join("scenes");
+    std::fs::create_dir_all(&scenes).expect("dir");
+    std::fs::write(scenes.join("cube.toml"), CUBE).expect("write scene");
+    let mut opts = ci_options(vec![Method::Oracle]);
+    opts.max_iterations = 3;
+    let res = run_suite(&Suite::Dir(scenes), &dir, &opts, &|_| {}).expect("suite");
+    assert_runs_sane(&res);
+    let r = &res.runs[0];
+    let objects = r.objects_coverage.last().copied().unwrap_or(0.0);
+    eprintln!("cube: objects coverage {:?}", r.objects_coverage);
+    assert!(objects >= 0.95, "{:?}", r.objects_coverage);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A 30 cm cube 1.2 m ahead of the robot, the POI sphere around it.
+const CUBE: &str = r#"name = "cube"
+
+[volume]
+min = [-0.5, -0.5, -0.25]
+max = [3.5, 3.5, 1.4]
+
+[floor]
+kind = "plane"
+
+[start]
+x = 1.5
+y = 0.4
+theta = 1.5707963267948966
+
+[sensor]
+seed = 3
+
+[poi]
+center = [1.5, 1.6, 0.15]
+radius = 0.3
+
+[[object]]
+name = "cube"
+kind = "box"
+center = [1.5, 1.6, 0.15]
+size = [0.3, 0.3, 0.3]
+"#;
 
 #[test]
 fn bad_input_is_a_typed_error() {
