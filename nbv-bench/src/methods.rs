@@ -223,6 +223,22 @@ impl<E> OracleGain<E> {
         }
     }
 
+    /// The oracle's gain of a view from its paper gain `paper` and its true
+    /// gain `seen` in `behavior` (the rule of [`OracleGain`]).
+    pub fn gain_of(&self, paper: f64, seen: f64, behavior: Behavior) -> f64 {
+        let threshold = self.threshold;
+        if paper < threshold {
+            paper
+        } else if seen > 0.0 {
+            paper + SAMPLE_WEIGHT * seen
+        } else {
+            match behavior {
+                Behavior::Target => threshold * paper / (paper + threshold),
+                Behavior::Exploration => paper,
+            }
+        }
+    }
+
     /// The true gain of each view on `map`: the estimated number of not
     /// yet covered POI surface samples it sees.
     pub fn true_gains<M: VolumeMap + ?Sized>(&self, map: &M, views: &[Candidate]) -> Vec<f64> {
@@ -262,21 +278,6 @@ impl<E> OracleGain<E> {
     }
 }
 
-/// The oracle's gain from the paper's gain `paper` and the true gain
-/// `seen` (see [`OracleGain`]).
-fn oracle_gain(paper: f64, seen: f64, threshold: f64, behavior: Behavior) -> f64 {
-    if paper < threshold {
-        paper
-    } else if seen > 0.0 {
-        paper + SAMPLE_WEIGHT * seen
-    } else {
-        match behavior {
-            Behavior::Target => threshold * paper / (paper + threshold),
-            Behavior::Exploration => paper,
-        }
-    }
-}
-
 impl<M: VolumeMap + ?Sized, E: GainEvaluator<M>> GainEvaluator<M> for OracleGain<E> {
     fn evaluate(
         &self,
@@ -288,7 +289,7 @@ impl<M: VolumeMap + ?Sized, E: GainEvaluator<M>> GainEvaluator<M> for OracleGain
         self.inner.evaluate(ctx, behavior, views, gains);
         let seen = self.true_gains(ctx.map, views);
         for (g, s) in gains.iter_mut().zip(seen) {
-            *g = oracle_gain(*g, s, self.threshold, behavior);
+            *g = self.gain_of(*g, s, behavior);
         }
     }
 }
