@@ -196,7 +196,10 @@ fn oracle_bounds_proposed_and_random_on_the_paper_suite() {
 /// The larger version: the paper suite and generated scenes 3 and 4 at the
 /// CI set-up, 12 NBVs (minutes; the random and oracle methods try many
 /// candidates whose walks fail, and each footstep search is costly, see
-/// BENCHMARKS.md); run with `-- --ignored --nocapture`.
+/// BENCHMARKS.md); run with `-- --ignored --nocapture`. Expected to fail
+/// on the generated scenes while the closed loop makes contacts there: on
+/// generated scene 3 the oracle's second view and the proposed method's
+/// third end in contacts, then too many failures (BENCHMARKS.md).
 #[test]
 #[ignore]
 fn oracle_bounds_proposed_and_random() {
