@@ -125,8 +125,8 @@ pub const SAMPLE_WEIGHT: f64 = 1e9;
 ///   gain breaks ties;
 /// - in TARGET with `s = 0`: `g_th p / (p + g_th)`, below `g_th`. The view
 ///   adds nothing of the POI, so it is not acceptable; when no view of the
-///   pool sees new POI surface, line 13 switches to EXPLORATION at once
-///   instead of executing views that cannot add coverage;
+///   pool sees new POI surface, Algorithm 1 switches to EXPLORATION at once
+///   (line 13) instead of executing views that cannot add coverage;
 /// - in EXPLORATION with `s = 0`: `p`. Nothing of the POI is in view, and
 ///   the truth has no better measure of what an exploration view opens up
 ///   than the paper's exploration gain, so the oracle explores like the
