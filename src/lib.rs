@@ -14,6 +14,7 @@ pub use nbv_views as views;
 
 pub mod checkpoint;
 pub mod image;
+#[cfg(feature = "viz")]
 pub mod mesh_render;
 pub mod prelude;
 #[cfg(feature = "record")]
@@ -21,4 +22,5 @@ pub mod record;
 pub mod report_table;
 pub mod scenario;
 pub mod tap;
+#[cfg(feature = "viz")]
 pub mod viz;

@@ -12,10 +12,11 @@
 use crate::checkpoint::{CheckpointError, ScenarioCheckpoint, SceneFingerprint};
 pub use crate::tap::FrameTap;
 use crate::tap::Tapped;
+#[cfg(feature = "viz")]
 use crate::viz::{top_down_png, TopDownScene, VizError};
 use nbv_core::{
-    Behavior, Candidate, Event, GainEvaluator, GroundMaps, IterationRecord, Planner, PlannerConfig,
-    PlannerError, PlannerObserver, PlannerState, RunReport,
+    Behavior, Candidate, Event, GainEvaluator, GroundMaps, Planner, PlannerConfig, PlannerError,
+    PlannerObserver, PlannerState, RunReport,
 };
 use nbv_nao::sim_executor::{SimNaoConfig, SimulatedNao, WalkRecord};
 use nbv_nao::{NaoModel, NaoReachability, PrimitiveLibrary, PrimitiveSet};
@@ -117,7 +118,8 @@ pub enum ScenarioError {
     /// The simulated robot could not be set up.
     #[error("simulated robot: {0}")]
     Robot(#[from] nbv_core::ExecError),
-    /// Pictures.
+    /// Pictures (feature `viz`).
+    #[cfg(feature = "viz")]
     #[error(transparent)]
     Viz(#[from] VizError),
     /// Saving the run after an iteration, or resuming it.
@@ -310,7 +312,7 @@ pub struct Checkpointing {
     /// The method's output folder: the run is saved in its `checkpoint/`
     /// folder after the initial scan and after each iteration, and each
     /// iteration's picture is written there as `nbv_XX.png`
-    /// ([`write_picture`]) as soon as the iteration ends.
+    /// (`write_picture`, feature `viz`) as soon as the iteration ends.
     pub dir: PathBuf,
     /// Go on from the run saved in `dir` (it must exist, and be of the same
     /// scene and options: [`CheckpointError`] otherwise) instead of
@@ -498,11 +500,13 @@ fn run_tapped<'t, E: GainEvaluator<TsdfVolume>>(
                 });
             }
         }
+        #[cfg(feature = "viz")]
         let walks = planner.executor().inner().walks().len();
         planner.step(&mut state, &mut rec)?;
         let Some(c) = checkpoint else {
             continue;
         };
+        #[cfg(feature = "viz")]
         if let Some(it) = state.report().iterations.last() {
             if let Some(snap) = rec.snapshots.iter().find(|s| s.iteration == it.index) {
                 let walk = planner.executor().inner().walks().get(walks);
@@ -530,9 +534,10 @@ fn run_tapped<'t, E: GainEvaluator<TsdfVolume>>(
 /// (`XX` the iteration's index): the planning maps, the candidates, the
 /// robot, the chosen feet pose and the footsteps of `walk` (the walk the
 /// iteration made, if any). Returns the file written.
+#[cfg(feature = "viz")]
 pub fn write_picture(
     snap: &IterationSnapshot,
-    rec: &IterationRecord,
+    rec: &nbv_core::IterationRecord,
     walk: Option<&WalkRecord>,
     scene: &Scene,
     dir: &Path,
@@ -556,6 +561,7 @@ pub fn write_picture(
 
 /// Writes a top-down PNG per iteration that has a snapshot into `dir`
 /// ([`write_picture`]: `nbv_00.png`, ...). Returns the files written.
+#[cfg(feature = "viz")]
 pub fn write_pictures(
     run: &ScenarioRun,
     scene: &Scene,
