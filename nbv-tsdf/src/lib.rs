@@ -92,9 +92,12 @@ mod ground;
 mod integrate;
 mod mesh;
 pub mod octomap;
+#[cfg(test)]
+mod reference;
 mod render;
 mod scratch;
 mod stopped;
+mod traverse;
 mod volume;
 
 pub use config::TsdfConfig;

@@ -39,6 +39,7 @@
 //! checked to be `>= 0` first, so truncation is the floor) and read the
 //! eight voxels from one block when they share it.
 
+use crate::traverse::{per_axis, sub_bit, Scaled, SUB_SHIFT, SUB_SIDE};
 use crate::volume::{voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, NO_BLOCK};
 use nbv_core::nalgebra::{Isometry3, Point3, Vector3};
 use nbv_core::{CameraIntrinsics, DepthImage, Ray};
@@ -54,81 +55,12 @@ const RANGE_MAP_CHUNK: usize = 4096;
 /// `TsdfVolume::occupied_cells`).
 const CELL_SIDE: usize = 2;
 
-/// Voxels along a sub-block's edge, and its log2.
-const SUB_SIDE: i32 = 4;
-const SUB_SHIFT: i32 = 2;
-
 /// How far before its tile's range-map depth a ray starts, voxels: covers
 /// the rounding of the depth and of the grid-unit ray parameter.
 const START_MARGIN: f32 = 0.25;
 
-/// A ray `o + t d` in grid units (voxels, grid corner at 0), `d` of unit
-/// length; `t` is the ray parameter in voxels.
-#[derive(Debug, Clone, Copy)]
-struct GridRay {
-    o: [f32; 3],
-    d: [f32; 3],
-    /// `1 / d`, 0 along axes the ray does not move along.
-    inv: [f32; 3],
-    /// `o / d`, negative infinity along axes the ray does not move along.
-    oinv: [f32; 3],
-    step: [i32; 3],
-}
-
-impl GridRay {
-    fn new(o: [f32; 3], d: [f32; 3]) -> Self {
-        let mut r = GridRay {
-            o,
-            d,
-            inv: [0.0; 3],
-            oinv: [f32::NEG_INFINITY; 3],
-            step: [0; 3],
-        };
-        for a in 0..3 {
-            if d[a] != 0.0 {
-                r.inv[a] = 1.0 / d[a];
-                r.oinv[a] = o[a] * r.inv[a];
-                r.step[a] = if d[a] > 0.0 { 1 } else { -1 };
-            }
-        }
-        r
-    }
-
-    /// When the ray crosses the plane `x_a = plane` (infinity when it does
-    /// not move along `a`): `plane / d - o / d`, one formula for every
-    /// plane, so that the traversal's levels agree on each plane's time.
-    #[inline(always)]
-    fn plane_time_f(&self, a: usize, plane: f32) -> f32 {
-        plane * self.inv[a] - self.oinv[a]
-    }
-
-    /// [`GridRay::plane_time_f`] of an integer plane.
-    #[inline(always)]
-    fn plane_time(&self, a: usize, plane: i32) -> f32 {
-        self.plane_time_f(a, plane as f32)
-    }
-
-    /// When the ray leaves voxel `i` along axis `a`.
-    #[inline(always)]
-    fn exit_time(&self, a: usize, i: i32) -> f32 {
-        self.plane_time(a, i + (self.step[a] > 0) as i32)
-    }
-
-    /// When the ray enters voxel `i` along axis `a`.
-    #[inline(always)]
-    fn entry_time(&self, a: usize, i: i32) -> f32 {
-        self.plane_time(a, i + (self.step[a] < 0) as i32)
-    }
-
-    /// When the ray leaves the box of voxels `lo..hi`.
-    #[inline(always)]
-    fn box_exit(&self, lo: [i32; 3], hi: [i32; 3]) -> f32 {
-        let face = |a: usize| if self.step[a] > 0 { hi[a] } else { lo[a] };
-        self.plane_time(0, face(0))
-            .min(self.plane_time(1, face(1)))
-            .min(self.plane_time(2, face(2)))
-    }
-}
+/// The renderer's rays: plane times `p / d - o / d` (see module `traverse`).
+type GridRay = crate::traverse::GridRay<Scaled>;
 
 /// Trilinear blend of the 8 corner values of a cell (corner `c` at offset
 /// `(c & 1, c >> 1 & 1, c >> 2 & 1)`) at the fractions `fr` along x, y, z.
@@ -159,11 +91,29 @@ fn trilinear_slope(vals: &[f32; 8], fr: [f32; 3], d: [f32; 3]) -> (f32, f32) {
     (f, gx * d[0] + gy * d[1] + gz * d[2])
 }
 
-/// `[f(0), f(1), f(2)]`, written out (`[0, 1, 2].map(f)` compiles to a
-/// call of `try_map` that is not inlined in the hot loops).
-#[inline(always)]
-fn per_axis<T>(f: impl Fn(usize) -> T) -> [T; 3] {
-    [f(0), f(1), f(2)]
+/// Where [`TsdfVolume::first_occupied`] is: the ray parameter `t`
+/// (voxels), the voxel `idx` holding it and its sub-block `s`; `entry` is
+/// the axis across which the ray entered the sub-block at `t`, or 3 while
+/// `idx` is the voxel holding `t`; `bl` is the block of `s` (`usize::MAX`
+/// before the first) and `occ` the block's occupied sub-blocks.
+struct Walk {
+    t: f32,
+    idx: [i32; 3],
+    s: [i32; 3],
+    entry: usize,
+    bl: usize,
+    occ: u16,
+}
+
+/// What bounds a [`Walk`]: the grid's voxels and sub-blocks along each
+/// axis, whether the ray moves up each axis (1) or not (0), the range
+/// (voxels) and the ray's exit from the grid.
+struct Limits {
+    dims: [i32; 3],
+    sub_dims: [i32; 3],
+    up: [i32; 3],
+    tmax: f32,
+    t_out: f32,
 }
 
 impl TsdfVolume {
@@ -388,7 +338,7 @@ impl TsdfVolume {
 
     /// Grid units (voxels from the grid's corner) of a world point, `f32`.
     #[inline]
-    fn grid_point(&self, p: &Point3<f64>) -> [f32; 3] {
+    pub(crate) fn grid_point(&self, p: &Point3<f64>) -> [f32; 3] {
         let g = (p.coords - self.origin) * (1.0 / self.cfg.voxel_size);
         [g.x as f32, g.y as f32, g.z as f32]
     }
@@ -406,261 +356,187 @@ impl TsdfVolume {
         Some(self.crossing(ray, hit) as f64 * self.cfg.voxel_size)
     }
 
-    /// The cell of level `shift` (cubes of `2^shift` voxels: 0 voxels, 2
-    /// sub-blocks) holding the ray at parameter `t`: the one whose entry
-    /// and exit planes bracket `t` (a function of `t` alone), `None`
-    /// outside the grid. `t` must not be before the ray's entry into the
-    /// grid.
-    #[inline(always)]
-    fn seek(&self, ray: &GridRay, t: f32, shift: i32) -> Option<[i32; 3]> {
-        let mut idx = [0i32; 3];
-        for (a, i) in idx.iter_mut().enumerate() {
-            let n = self.dims[a] as i32;
-            let cells = (n + (1 << shift) - 1) >> shift;
-            // Truncation is the floor after the clamp to >= 0 (and `as`
-            // saturates).
-            let mut k = ((ray.o[a] + ray.d[a] * t) as i32).clamp(0, n - 1) >> shift;
-            if ray.step[a] != 0 {
-                let (up, down) = ((ray.step[a] > 0) as i32, (ray.step[a] < 0) as i32);
-                if ray.plane_time(a, (k + up) << shift) <= t {
-                    k += ray.step[a];
-                } else if ray.plane_time(a, (k + down) << shift) > t {
-                    k -= ray.step[a];
-                }
-                if k < 0 || k >= cells {
-                    return None;
-                }
-            }
-            *i = k;
-        }
-        Some(idx)
-    }
-
-    /// The voxel of sub-block `s` holding the ray at parameter `t`, which
-    /// the ray is in (entered across axis `entry` at `t`, or holding `t`
-    /// when `entry` is 3): along each axis the voxel whose planes bracket
-    /// `t`, kept inside the sub-block (a tie with the sub-block's exit
-    /// plane leaves the ray in its last voxel for no length, as the voxel
-    /// steps do).
-    #[inline(always)]
-    fn descend(&self, ray: &GridRay, t: f32, s: [i32; 3], entry: usize) -> [i32; 3] {
-        let mut idx = [0i32; 3];
-        for (a, i) in idx.iter_mut().enumerate() {
-            let lo = s[a] << SUB_SHIFT;
-            let hi = (lo + SUB_SIDE - 1).min(self.dims[a] as i32 - 1);
-            let step = ray.step[a];
-            *i = if a == entry {
-                if step > 0 {
-                    lo
-                } else {
-                    hi
-                }
-            } else {
-                let mut k = ((ray.o[a] + ray.d[a] * t) as i32).clamp(lo, hi);
-                if step != 0 {
-                    if ray.exit_time(a, k) <= t {
-                        k = (k + step).clamp(lo, hi);
-                    } else if ray.entry_time(a, k) > t {
-                        k = (k - step).clamp(lo, hi);
-                    }
-                }
-                k
-            };
-        }
-        idx
-    }
-
     /// The ray parameter (voxels) where the ray enters its first occupied
     /// voxel at or after `t0` (the parameter itself when that voxel holds
     /// it), `None` when it leaves the grid or passes `tmax` first.
     ///
     /// Two levels of Amanatides-Woo steps: through 4^3 sub-blocks while they
     /// hold no occupied voxel (jumping across the distance field's cube of
-    /// blocks without occupied voxels where it has one), and through the
-    /// voxels of those that do. Sub-block planes are voxel planes with the
-    /// same times, so the two levels visit cells in one order.
+    /// blocks without occupied voxels where it has one,
+    /// [`TsdfVolume::sub_block_steps`]), and through the voxels of those
+    /// that do ([`TsdfVolume::voxel_steps`]). Sub-block planes are voxel
+    /// planes with the same times, so the two levels visit cells in one
+    /// order.
     #[inline]
-    fn first_occupied(&self, ray: &GridRay, t0: f32, tmax: f32) -> Option<f32> {
-        let dims = [
-            self.dims[0] as i32,
-            self.dims[1] as i32,
-            self.dims[2] as i32,
-        ];
-        // The slab test against the grid's box [0, dims].
-        let mut t_in = t0.max(0.0);
-        let mut t_out = tmax;
-        for (a, &n) in dims.iter().enumerate() {
-            if ray.step[a] == 0 {
-                if !(ray.o[a] >= 0.0 && ray.o[a] < n as f32) {
-                    return None;
-                }
-            } else {
-                let (p, q) = (ray.plane_time(a, 0), ray.plane_time(a, n));
-                t_in = t_in.max(p.min(q));
-                t_out = t_out.min(p.max(q));
-            }
-        }
-        if t_in.partial_cmp(&t_out) != Some(std::cmp::Ordering::Less) {
-            return None;
-        }
-        let sub_dims = per_axis(|a| {
-            let n = dims[a];
-            (n + SUB_SIDE - 1) >> SUB_SHIFT
-        });
+    pub(crate) fn first_occupied(&self, ray: &GridRay, t0: f32, tmax: f32) -> Option<f32> {
+        let dims = per_axis(|a| self.dims[a] as i32);
+        let (t_in, t_out) = ray.grid_span(dims, t0, tmax)?;
+        let idx = ray.seek(dims, t_in, 0)?;
+        let mut walk = Walk {
+            t: t_in,
+            idx,
+            s: per_axis(|a| idx[a] >> SUB_SHIFT),
+            entry: 3,
+            bl: usize::MAX,
+            occ: 0,
+        };
+        let lim = Limits {
+            dims,
+            sub_dims: per_axis(|a| (dims[a] + SUB_SIDE - 1) >> SUB_SHIFT),
+            up: per_axis(|a| (ray.step[a] > 0) as i32),
+            tmax,
+            t_out,
+        };
         let field = self.occupied_distance();
-        let up = per_axis(|a| {
-            let s = ray.step[a];
-            (s > 0) as i32
-        });
-        // Plane increments of the two levels.
-        let vstep = per_axis(|a| {
-            let s = ray.step[a];
-            s as f32
-        });
-        let sstep = per_axis(|a| {
-            let s = ray.step[a];
-            (s * SUB_SIDE) as f32
-        });
-        let mut t = t_in;
-        // The voxel holding `t`, and its sub-block; `entry` is the axis
-        // across which the ray entered the sub-block at `t`, or 3 while
-        // `idx` is the voxel holding `t`.
-        let mut idx = self.seek(ray, t, 0)?;
-        let mut s = per_axis(|a| {
-            let i = idx[a];
-            i >> SUB_SHIFT
-        });
-        let mut entry = 3usize;
-        let mut bl = usize::MAX;
-        let mut occ = 0u16;
-        // The steps below index the per-axis arrays with constants only (one
-        // arm per axis), which keeps them in registers.
         loop {
-            // Sub-block steps until one holds occupied voxels.
-            let mut sp = per_axis(|a| ((s[a] + up[a]) << SUB_SHIFT) as f32);
-            let mut ts = per_axis(|a| ray.plane_time_f(a, sp[a]));
-            loop {
-                let b = per_axis(|a| {
-                    let c = s[a];
-                    c >> 1
-                });
-                let here = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
-                if here != bl {
-                    bl = here;
-                    let k = field.get(bl).copied().unwrap_or(0);
-                    if k >= 2 {
-                        // The cube of blocks around this one holds no
-                        // occupied voxel: across it.
-                        let (lo, hi) = crate::distance::empty_cube(b, k, dims);
-                        let texit = ray.box_exit(lo, hi);
-                        if !(texit <= tmax && texit < t_out) {
-                            return None;
-                        }
-                        t = texit;
-                        idx = self.seek(ray, t, 0)?;
-                        s = per_axis(|a| {
-                            let i = idx[a];
-                            i >> SUB_SHIFT
-                        });
-                        sp = per_axis(|a| ((s[a] + up[a]) << SUB_SHIFT) as f32);
-                        ts = per_axis(|a| ray.plane_time_f(a, sp[a]));
-                        entry = 3;
-                        bl = usize::MAX;
-                        continue;
+            self.sub_block_steps(ray, &lim, field, &mut walk)?;
+            if let Some(t) = self.voxel_steps(ray, &lim, &mut walk)? {
+                return Some(t);
+            }
+        }
+    }
+
+    /// Sub-block steps (and jumps across the distance field's cubes) from
+    /// `walk` until a sub-block holds occupied voxels; `None` when the ray
+    /// leaves the grid or passes the range first. On return `walk.s` is
+    /// that sub-block, `walk.bl` its block and `walk.occ` the block's
+    /// occupied sub-blocks.
+    #[inline(always)]
+    fn sub_block_steps(
+        &self,
+        ray: &GridRay,
+        lim: &Limits,
+        field: &[u8],
+        w: &mut Walk,
+    ) -> Option<()> {
+        let (up, dims) = (lim.up, lim.dims);
+        let sstep = per_axis(|a| (ray.step[a] * SUB_SIDE) as f32);
+        let mut sp = per_axis(|a| ((w.s[a] + up[a]) << SUB_SHIFT) as f32);
+        let mut ts = per_axis(|a| ray.plane_time_f(a, sp[a]));
+        // The steps below index the per-axis arrays with constants only
+        // (one arm per axis), which keeps them in registers.
+        loop {
+            let b = per_axis(|a| w.s[a] >> 1);
+            let here = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
+            if here != w.bl {
+                w.bl = here;
+                let k = field.get(w.bl).copied().unwrap_or(0);
+                if k >= 2 {
+                    // The cube of blocks around this one holds no occupied
+                    // voxel: across it.
+                    let (lo, hi) = crate::distance::empty_cube(b, k, dims);
+                    let (texit, _) = ray.box_exit(lo, hi);
+                    if !(texit <= lim.tmax && texit < lim.t_out) {
+                        return None;
                     }
-                    occ = self.sub_summary[bl] >> 8;
+                    w.t = texit;
+                    w.idx = ray.seek(dims, w.t, 0)?;
+                    w.s = per_axis(|a| w.idx[a] >> SUB_SHIFT);
+                    sp = per_axis(|a| ((w.s[a] + up[a]) << SUB_SHIFT) as f32);
+                    ts = per_axis(|a| ray.plane_time_f(a, sp[a]));
+                    w.entry = 3;
+                    w.bl = usize::MAX;
+                    continue;
                 }
-                let bit = (s[2] & 1) << 2 | (s[1] & 1) << 1 | (s[0] & 1);
-                if occ & (1 << bit) != 0 {
-                    break;
-                }
-                macro_rules! sub_step {
-                    ($a:literal) => {{
-                        t = ts[$a];
-                        // Past the grid's end (the last sub-blocks may
-                        // reach beyond it), or past the range.
-                        if t > tmax || t >= t_out {
-                            return None;
-                        }
-                        s[$a] += ray.step[$a];
-                        if s[$a] as u32 >= sub_dims[$a] as u32 {
-                            return None;
-                        }
-                        sp[$a] += sstep[$a];
-                        ts[$a] = ray.plane_time_f($a, sp[$a]);
-                        entry = $a;
-                    }};
-                }
-                if ts[0] <= ts[1] && ts[0] <= ts[2] {
-                    sub_step!(0)
-                } else if ts[1] <= ts[2] {
-                    sub_step!(1)
-                } else {
-                    sub_step!(2)
-                }
+                w.occ = self.sub_summary[w.bl] >> 8;
             }
-            // Voxel steps through occupied sub-blocks.
-            if entry != 3 {
-                idx = self.descend(ray, t, s, entry);
+            if w.occ & (1 << sub_bit(w.s)) != 0 {
+                return Some(());
             }
-            let mut vp = per_axis(|a| (idx[a] + up[a]) as f32);
-            let mut tnext = per_axis(|a| ray.plane_time_f(a, vp[a]));
-            let slot = self.index[bl];
-            debug_assert!(
-                slot != NO_BLOCK,
-                "a block with occupied voxels is allocated"
+            macro_rules! sub_step {
+                ($a:literal) => {{
+                    w.t = ts[$a];
+                    // Past the grid's end (the last sub-blocks may reach
+                    // beyond it), or past the range.
+                    if w.t > lim.tmax || w.t >= lim.t_out {
+                        return None;
+                    }
+                    w.s[$a] += ray.step[$a];
+                    if w.s[$a] as u32 >= lim.sub_dims[$a] as u32 {
+                        return None;
+                    }
+                    sp[$a] += sstep[$a];
+                    ts[$a] = ray.plane_time_f($a, sp[$a]);
+                    w.entry = $a;
+                }};
+            }
+            if ts[0] <= ts[1] && ts[0] <= ts[2] {
+                sub_step!(0)
+            } else if ts[1] <= ts[2] {
+                sub_step!(1)
+            } else {
+                sub_step!(2)
+            }
+        }
+    }
+
+    /// Voxel steps from `walk` (in a sub-block with occupied voxels)
+    /// through occupied sub-blocks: `Some(Some(t))` at the first occupied
+    /// voxel (entered at `t`), `Some(None)` on entering a sub-block without
+    /// occupied voxels (back to [`TsdfVolume::sub_block_steps`]), `None`
+    /// when the ray leaves the grid or passes the range.
+    #[inline(always)]
+    fn voxel_steps(&self, ray: &GridRay, lim: &Limits, w: &mut Walk) -> Option<Option<f32>> {
+        if w.entry != 3 {
+            w.idx = ray.descend(lim.dims, w.t, w.s, w.entry);
+        }
+        let vstep = per_axis(|a| ray.step[a] as f32);
+        let mut vp = per_axis(|a| (w.idx[a] + lim.up[a]) as f32);
+        let mut tnext = per_axis(|a| ray.plane_time_f(a, vp[a]));
+        let slot = self.index[w.bl];
+        debug_assert!(
+            slot != NO_BLOCK,
+            "a block with occupied voxels is allocated"
+        );
+        let mut block = &self.blocks[slot as usize];
+        loop {
+            let l = voxel_linear(
+                w.idx[0] as usize & BLOCK_MASK,
+                w.idx[1] as usize & BLOCK_MASK,
+                w.idx[2] as usize & BLOCK_MASK,
             );
-            let mut block = &self.blocks[slot as usize];
-            'voxels: loop {
-                let l = voxel_linear(
-                    idx[0] as usize & BLOCK_MASK,
-                    idx[1] as usize & BLOCK_MASK,
-                    idx[2] as usize & BLOCK_MASK,
-                );
-                if block.weight[l] != 0 && block.tsdf[l] < 0 {
-                    return Some(t);
-                }
-                macro_rules! voxel_step {
-                    ($a:literal) => {{
-                        t = tnext[$a];
-                        if t > tmax {
-                            return None;
-                        }
-                        idx[$a] += ray.step[$a];
-                        if idx[$a] as u32 >= dims[$a] as u32 {
-                            return None;
-                        }
-                        vp[$a] += vstep[$a];
-                        tnext[$a] = ray.plane_time_f($a, vp[$a]);
-                        if idx[$a] >> SUB_SHIFT != s[$a] {
-                            s[$a] = idx[$a] >> SUB_SHIFT;
-                            entry = $a;
-                            if s[$a] >> 1 != (s[$a] - ray.step[$a]) >> 1 {
-                                // Into another block.
-                                bl = self.block_linear(
-                                    (s[0] >> 1) as usize,
-                                    (s[1] >> 1) as usize,
-                                    (s[2] >> 1) as usize,
-                                );
-                                occ = self.sub_summary[bl] >> 8;
-                                if occ != 0 {
-                                    block = &self.blocks[self.index[bl] as usize];
-                                }
-                            }
-                            let bit = (s[2] & 1) << 2 | (s[1] & 1) << 1 | (s[0] & 1);
-                            if occ & (1 << bit) == 0 {
-                                break 'voxels; // back to sub-block steps
+            if block.weight[l] != 0 && block.tsdf[l] < 0 {
+                return Some(Some(w.t));
+            }
+            macro_rules! voxel_step {
+                ($a:literal) => {{
+                    w.t = tnext[$a];
+                    if w.t > lim.tmax {
+                        return None;
+                    }
+                    w.idx[$a] += ray.step[$a];
+                    if w.idx[$a] as u32 >= lim.dims[$a] as u32 {
+                        return None;
+                    }
+                    vp[$a] += vstep[$a];
+                    tnext[$a] = ray.plane_time_f($a, vp[$a]);
+                    if w.idx[$a] >> SUB_SHIFT != w.s[$a] {
+                        w.s[$a] = w.idx[$a] >> SUB_SHIFT;
+                        w.entry = $a;
+                        if w.s[$a] >> 1 != (w.s[$a] - ray.step[$a]) >> 1 {
+                            // Into another block.
+                            w.bl = self.block_linear(
+                                (w.s[0] >> 1) as usize,
+                                (w.s[1] >> 1) as usize,
+                                (w.s[2] >> 1) as usize,
+                            );
+                            w.occ = self.sub_summary[w.bl] >> 8;
+                            if w.occ != 0 {
+                                block = &self.blocks[self.index[w.bl] as usize];
                             }
                         }
-                    }};
-                }
-                if tnext[0] <= tnext[1] && tnext[0] <= tnext[2] {
-                    voxel_step!(0)
-                } else if tnext[1] <= tnext[2] {
-                    voxel_step!(1)
-                } else {
-                    voxel_step!(2)
-                }
+                        if w.occ & (1 << sub_bit(w.s)) == 0 {
+                            return Some(None); // back to sub-block steps
+                        }
+                    }
+                }};
+            }
+            if tnext[0] <= tnext[1] && tnext[0] <= tnext[2] {
+                voxel_step!(0)
+            } else if tnext[1] <= tnext[2] {
+                voxel_step!(1)
+            } else {
+                voxel_step!(2)
             }
         }
     }
