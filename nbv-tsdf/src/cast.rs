@@ -2,7 +2,9 @@
 //! (Section III-D).
 //!
 //! A ray is marched through the voxel grid with the Amanatides-Woo traversal
-//! in grid units (`f32`), visiting voxels in the order a naive voxel-by-voxel
+//! in grid units (`f32`; the ray, its plane times `(p - o) / d` and the
+//! cube geometry are module `traverse`'s, shared with the renderer),
+//! visiting voxels in the order a naive voxel-by-voxel
 //! march visits them. Before stepping voxel by voxel, the summary bits of
 //! the 32^3-voxel super-block, of the 8^3 block and of the 4^3 sub-block
 //! the ray is in are read: a cube that cannot stop the ray (see the crate
@@ -35,8 +37,8 @@
 //! (0 when it never enters the grid).
 
 use crate::traverse::{
-    argmin3, cube_box, floor_clamp, per_axis, sub_bit, sub_bits, GridRay, Offset, SUB_SHIFT,
-    SUB_SIDE, SUPER_VOXELS,
+    argmin3, cube_box, floor_clamp, sub_bit, sub_bits, GridRay, Offset, SUB_SHIFT, SUB_SIDE,
+    SUPER_VOXELS,
 };
 use crate::volume::{
     voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, HAS_OCCUPIED, HAS_UNKNOWN,
@@ -90,164 +92,6 @@ fn skip_to(stop: &StopRule<'_>, spans: &[Span], s: u8, t: f32, texit: f32) -> f3
                 }
             }
             until.max(t)
-        }
-    }
-}
-
-/// What one march keeps fixed: the ray, the grid's voxels along each
-/// axis, where the ray leaves the grid (`t1`) and the range (`tmax64`,
-/// `tmax`), grid units; the range in metres, the voxel size, the rule, its
-/// sphere spans and the distance field it jumps with (`field_bits`: the
-/// summary a field's cube is taken to have).
-struct Course<'a> {
-    ray: CastRay,
-    dims: [i32; 3],
-    t1: f64,
-    tmax64: f64,
-    tmax: f32,
-    max_range: f64,
-    vs: f64,
-    stop: &'a StopRule<'a>,
-    spans: &'a [Span],
-    field: &'a [u8],
-    field_bits: u8,
-}
-
-/// Where a march is: the ray parameter `t` (voxels), the voxel `idx` and
-/// the times at which the ray leaves it along each axis.
-struct Cursor {
-    t: f32,
-    idx: [i32; 3],
-    tnext: [f32; 3],
-}
-
-/// A cube (voxels `lo..hi`) that the ray may cross: where it leaves it
-/// (`texit`, across axis `ax`) and how far the rule lets it go (`until`,
-/// `texit` for the whole cube).
-struct Jump {
-    lo: [i32; 3],
-    hi: [i32; 3],
-    texit: f32,
-    ax: usize,
-    until: f32,
-}
-
-/// Where a jump left the march.
-enum Landed {
-    /// In the voxel past the cube's exit face.
-    Across,
-    /// Inside the cube, in the voxel where a sphere interval starts.
-    Inside,
-    /// At the end of the ray.
-    End(RayHit),
-}
-
-/// How the voxel steps ended.
-enum Steps {
-    /// The ray stopped or ended.
-    Stop(RayHit),
-    /// Back to the level tests, in a new cell.
-    Left,
-    /// Into a sub-block the ray may jump across.
-    Jump(Jump),
-}
-
-impl Course<'_> {
-    /// The end of a ray that leaves the grid at `t_exit` (grid units) or
-    /// passes the range first.
-    #[inline(always)]
-    fn at_end(&self, t_exit: f64) -> RayHit {
-        if t_exit > self.tmax64 {
-            RayHit {
-                distance: self.max_range,
-                stop: RayStop::MaxRange,
-            }
-        } else {
-            RayHit {
-                distance: (t_exit * self.vs).max(0.0),
-                stop: RayStop::LeftMap,
-            }
-        }
-    }
-
-    /// The jump across the cube of voxels `lo..hi` with summary `s`, which
-    /// the ray is in at `t`, when the rule lets the ray advance in it.
-    #[inline(always)]
-    fn jump(&self, s: u8, t: f32, lo: [i32; 3], hi: [i32; 3]) -> Option<Jump> {
-        let (texit, ax) = self.ray.box_exit(lo, hi);
-        let until = skip_to(self.stop, self.spans, s, t, texit);
-        (until > t).then_some(Jump {
-            lo,
-            hi,
-            texit,
-            ax,
-            until,
-        })
-    }
-
-    /// Takes jump `j` from `cur`: across the cube's exit face when the rule
-    /// allows the whole cube, else into it, to the voxel where a sphere
-    /// interval starts (the distance is that voxel's entry).
-    #[inline(always)]
-    fn take_jump(&self, cur: &mut Cursor, j: &Jump) -> Landed {
-        let (ray, dims, (lo, hi)) = (&self.ray, self.dims, (j.lo, j.hi));
-        let (texit, until) = (j.texit.max(cur.t), j.until);
-        let land =
-            |a: usize, t: f32| floor_clamp(ray.o[a] + ray.d[a] * t, lo[a], hi[a].min(dims[a]) - 1);
-        if until >= texit {
-            if texit as f64 >= self.t1 {
-                return Landed::End(self.at_end(self.t1));
-            }
-            if texit > self.tmax {
-                return Landed::End(self.at_end(texit as f64));
-            }
-            let ax = j.ax;
-            cur.idx = per_axis(|a| {
-                if a != ax {
-                    land(a, texit)
-                } else if ray.step[a] > 0 {
-                    hi[a]
-                } else {
-                    lo[a] - 1
-                }
-            });
-            if cur.idx[ax] < 0 || cur.idx[ax] >= dims[ax] {
-                return Landed::End(self.at_end(self.t1));
-            }
-            cur.t = texit;
-            cur.tnext = ray.exit_times(&cur.idx);
-            return Landed::Across;
-        }
-        if until as f64 >= self.t1 {
-            return Landed::End(self.at_end(self.t1));
-        }
-        if until > self.tmax {
-            return Landed::End(self.at_end(until as f64));
-        }
-        let mut entry = cur.t;
-        for a in 0..3 {
-            cur.idx[a] = land(a, until);
-            if ray.step[a] != 0 {
-                entry = entry.max(ray.entry_time(a, cur.idx[a]));
-            }
-        }
-        cur.t = entry.min(until);
-        cur.tnext = ray.exit_times(&cur.idx);
-        // Rounding may land a voxel short: step on until the voxel holds
-        // `until` (the voxels passed are before the sphere intervals in a
-        // cube without occupied voxels), so that the ray always advances
-        // past `until`.
-        loop {
-            let a = argmin3(&cur.tnext);
-            if cur.tnext[a] > until {
-                return Landed::Inside;
-            }
-            cur.t = cur.tnext[a];
-            cur.idx[a] += ray.step[a];
-            if cur.idx[a] < 0 || cur.idx[a] >= dims[a] {
-                return Landed::End(self.at_end(self.t1));
-            }
-            cur.tnext[a] = ray.exit_time(a, cur.idx[a]);
         }
     }
 }
@@ -367,6 +211,71 @@ impl TsdfVolume {
             }
             _ => &[],
         };
+        self.march(o64, dir, t_start, t1, tmax64, max_range, stop, spans)
+    }
+
+    /// The traversal proper (see the module docs); `t_start`, `t1` and
+    /// `tmax64` in grid units.
+    ///
+    /// One function of about 300 lines, a hot kernel kept whole on
+    /// purpose: the same traversal split into a driver and four functions
+    /// (the block-level tests, the sub-block test, the jump and the voxel
+    /// steps over a shared cursor), with results bit for bit the same, cast
+    /// the EXPLORATION rays of the Scenario 1 map 4 % to 21 % slower per ray
+    /// (thread CPU time, alternating rounds: the cursor and the jump left
+    /// registers for memory). The pieces it shares with the renderer (the
+    /// ray and its plane times, box exits, cube boxes, sub-block bits) are
+    /// in module `traverse`.
+    #[allow(clippy::too_many_arguments, clippy::too_many_lines)]
+    #[inline(always)]
+    fn march(
+        &self,
+        o64: nbv_core::nalgebra::Vector3<f64>,
+        dir: nbv_core::nalgebra::Vector3<f64>,
+        t_start: f64,
+        t1: f64,
+        tmax64: f64,
+        max_range: f64,
+        stop: &StopRule<'_>,
+        spans: &[Span],
+    ) -> RayHit {
+        let vs = self.cfg.voxel_size;
+        let at_end = |t_exit: f64| {
+            if t_exit > tmax64 {
+                RayHit {
+                    distance: max_range,
+                    stop: RayStop::MaxRange,
+                }
+            } else {
+                RayHit {
+                    distance: (t_exit * vs).max(0.0),
+                    stop: RayStop::LeftMap,
+                }
+            }
+        };
+        let ray = CastRay::new(
+            [o64.x as f32, o64.y as f32, o64.z as f32],
+            [dir.x as f32, dir.y as f32, dir.z as f32],
+        );
+        let (o, d, step) = (ray.o, ray.d, ray.step);
+        let tmax = tmax64 as f32;
+        let dims = [
+            self.dims[0] as i32,
+            self.dims[1] as i32,
+            self.dims[2] as i32,
+        ];
+        let mut t = t_start as f32;
+        let mut idx = [0i32; 3];
+        for a in 0..3 {
+            idx[a] = floor_clamp(o[a] + d[a] * t, 0, dims[a] - 1);
+        }
+        let next_boundary = |idx: &[i32; 3], a: usize| ray.exit_time(a, idx[a]);
+        let mut tnext = [
+            next_boundary(&idx, 0),
+            next_boundary(&idx, 1),
+            next_boundary(&idx, 2),
+        ];
+        let box_exit = |lo: [i32; 3], hi: [i32; 3]| ray.box_exit(lo, hi);
         // The distance field: to occupied blocks under the rules under
         // which only occupied voxels (and spheres) stop a ray, whose cube
         // may hold unknown voxels; to blocks with occupied or unknown voxels
@@ -375,231 +284,239 @@ impl TsdfVolume {
             StopRule::OccupiedOrUnknown => (self.stop_distance(), 0),
             _ => (self.occupied_distance(), HAS_UNKNOWN),
         };
-        let course = Course {
-            ray: CastRay::new(
-                [o64.x as f32, o64.y as f32, o64.z as f32],
-                [dir.x as f32, dir.y as f32, dir.z as f32],
-            ),
-            dims: per_axis(|a| self.dims[a] as i32),
-            t1,
-            tmax64,
-            tmax: tmax64 as f32,
-            max_range,
-            vs,
-            stop,
-            spans,
-            field,
-            field_bits,
-        };
-        self.march(&course, t_start)
-    }
+        let skip_to = |s: u8, t: f32, texit: f32| skip_to(stop, spans, s, t, texit);
 
-    /// The traversal proper (see the module docs) from `t_start` (grid
-    /// units): the driver of the level tests ([`TsdfVolume::block_jump`],
-    /// [`TsdfVolume::sub_jump`]), the jumps ([`TsdfVolume::take_jump`]) and
-    /// the voxel steps ([`TsdfVolume::march_voxels`]).
-    #[inline(always)]
-    fn march(&self, c: &Course<'_>, t_start: f64) -> RayHit {
-        let ray = &c.ray;
-        let t = t_start as f32;
-        let idx = per_axis(|a| floor_clamp(ray.o[a] + ray.d[a] * t, 0, c.dims[a] - 1));
-        let mut cur = Cursor {
-            t,
-            idx,
-            tnext: ray.exit_times(&idx),
-        };
         // The last super-block seen to hold occupied voxels.
         let mut blocked_super = usize::MAX;
         // The last block seen that no test lets the ray skip.
         let mut blocked_block = usize::MAX;
-        // A sub-block jump that the voxel steps found.
-        let mut pending = None;
         loop {
-            if cur.t > c.tmax {
-                return c.at_end(cur.t as f64);
+            if t > tmax {
+                return at_end(t as f64);
             }
-            let mut bl = self.block_of(&cur.idx);
-            let mut jump = pending.take();
-            // Back in a block that no rule lets the ray skip: only the
-            // sub-block test.
-            if jump.is_none() && bl != blocked_block {
+            let mut b = [
+                idx[0] >> BLOCK_SHIFT,
+                idx[1] >> BLOCK_SHIFT,
+                idx[2] >> BLOCK_SHIFT,
+            ];
+            let mut bl = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
+            let mut jump = None;
+            // Back in a block that no rule lets the ray skip (voxel steps
+            // return here at each sub-block face): only the sub-block test.
+            if bl != blocked_block {
+                // The distance field's cube of blocks around this one, which
+                // holds no occupied voxel (it may hold unknown ones); then
+                // the super-block, then the block. A cube with occupied
+                // voxels is never skipped: its exit is not even computed
+                // (nor, for the super-block, looked up again while the ray
+                // stays in it).
+                if let Some(&k) = field.get(bl) {
+                    if k >= 2 {
+                        let (lo, hi) = crate::distance::empty_cube(b, k, dims);
+                        let (texit, ax) = box_exit(lo, hi);
+                        let until = skip_to(field_bits, t, texit);
+                        if until > t {
+                            jump = Some((lo, hi, texit, ax, until));
+                        }
+                    }
+                }
+                if jump.is_none() {
+                    let sb = [
+                        idx[0] >> SUPER_SHIFT,
+                        idx[1] >> SUPER_SHIFT,
+                        idx[2] >> SUPER_SHIFT,
+                    ];
+                    let sl = (sb[2] as usize * self.sdims[1] + sb[1] as usize) * self.sdims[0]
+                        + sb[0] as usize;
+                    let ss = if sl == blocked_super {
+                        HAS_OCCUPIED
+                    } else {
+                        self.super_summary[sl]
+                    };
+                    if ss & HAS_OCCUPIED != 0 {
+                        blocked_super = sl;
+                    } else {
+                        let (lo, hi) = cube_box(sb, SUPER_VOXELS);
+                        let (texit, ax) = box_exit(lo, hi);
+                        let until = skip_to(ss, t, texit);
+                        if until > t {
+                            jump = Some((lo, hi, texit, ax, until));
+                        }
+                    }
+                }
                 let bs = self.summary[bl];
-                jump = self.block_jump(c, &cur, bl, bs, &mut blocked_super);
+                if jump.is_none() && bs & HAS_OCCUPIED == 0 {
+                    let (lo, hi) = cube_box(b, BLOCK_SIDE as i32);
+                    let (texit, ax) = box_exit(lo, hi);
+                    let until = skip_to(bs, t, texit);
+                    if until > t {
+                        jump = Some((lo, hi, texit, ax, until));
+                    }
+                }
                 // Whether that holds for the rest of the ray's stay in this
                 // block, whatever `t`: occupied voxels, or unknown ones
                 // under a rule that stops at any. (Under the sphere rule an
                 // unknown block may become skippable past a sphere.)
                 let never = bs & HAS_OCCUPIED != 0
-                    || (bs & HAS_UNKNOWN != 0 && matches!(c.stop, StopRule::OccupiedOrUnknown));
+                    || (bs & HAS_UNKNOWN != 0 && matches!(stop, StopRule::OccupiedOrUnknown));
                 if jump.is_none() && never {
                     blocked_block = bl;
                 }
             }
+            // The third level: the 4^3 sub-block inside a block that cannot
+            // be skipped whole.
             if jump.is_none() {
-                jump = self.sub_jump(c, &cur, bl);
-            }
-            if let Some(j) = jump {
-                match c.take_jump(&mut cur, &j) {
-                    Landed::Across => continue,
-                    Landed::End(hit) => return hit,
-                    // Step from here (jumping again could land on the same
-                    // voxel and never advance).
-                    Landed::Inside => bl = self.block_of(&cur.idx),
-                }
-            }
-            match self.march_voxels(c, &mut cur, bl, bl == blocked_block) {
-                Steps::Stop(hit) => return hit,
-                Steps::Left => {}
-                Steps::Jump(j) => pending = Some(j),
-            }
-        }
-    }
-
-    /// The linear index of the block holding voxel `idx`.
-    #[inline(always)]
-    fn block_of(&self, idx: &[i32; 3]) -> usize {
-        self.block_linear(
-            (idx[0] >> BLOCK_SHIFT) as usize,
-            (idx[1] >> BLOCK_SHIFT) as usize,
-            (idx[2] >> BLOCK_SHIFT) as usize,
-        )
-    }
-
-    /// The first of the block-level jumps from `cur` (block `bl`, summary
-    /// `bs`) that the rule allows: across the distance field's cube of
-    /// blocks around this one (which holds no occupied voxel; it may hold
-    /// unknown ones), then the super-block, then the block. A cube with
-    /// occupied voxels is never skipped: its exit is not even computed
-    /// (nor, for the super-block, looked up again while the ray stays in
-    /// it: `blocked_super`).
-    #[inline(always)]
-    fn block_jump(
-        &self,
-        c: &Course<'_>,
-        cur: &Cursor,
-        bl: usize,
-        bs: u8,
-        blocked_super: &mut usize,
-    ) -> Option<Jump> {
-        let (idx, t) = (cur.idx, cur.t);
-        let b = per_axis(|a| idx[a] >> BLOCK_SHIFT);
-        if let Some(&k) = c.field.get(bl) {
-            if k >= 2 {
-                let (lo, hi) = crate::distance::empty_cube(b, k, c.dims);
-                if let Some(j) = c.jump(c.field_bits, t, lo, hi) {
-                    return Some(j);
-                }
-            }
-        }
-        let sb = per_axis(|a| idx[a] >> SUPER_SHIFT);
-        let sl = (sb[2] as usize * self.sdims[1] + sb[1] as usize) * self.sdims[0] + sb[0] as usize;
-        let ss = if sl == *blocked_super {
-            HAS_OCCUPIED
-        } else {
-            self.super_summary[sl]
-        };
-        if ss & HAS_OCCUPIED != 0 {
-            *blocked_super = sl;
-        } else {
-            let (lo, hi) = cube_box(sb, SUPER_VOXELS);
-            if let Some(j) = c.jump(ss, t, lo, hi) {
-                return Some(j);
-            }
-        }
-        if bs & HAS_OCCUPIED == 0 {
-            let (lo, hi) = cube_box(b, BLOCK_SIDE as i32);
-            return c.jump(bs, t, lo, hi);
-        }
-        None
-    }
-
-    /// The jump across the 4^3 sub-block holding `cur` (in block `bl`),
-    /// when the rule allows it.
-    #[inline(always)]
-    fn sub_jump(&self, c: &Course<'_>, cur: &Cursor, bl: usize) -> Option<Jump> {
-        let sc = per_axis(|a| cur.idx[a] >> SUB_SHIFT);
-        let ss = sub_bits(self.sub_summary[bl], sub_bit(sc));
-        if ss & HAS_OCCUPIED != 0 {
-            return None;
-        }
-        let (lo, hi) = cube_box(sc, SUB_SIDE);
-        c.jump(ss, cur.t, lo, hi)
-    }
-
-    /// Voxel by voxel from `cur` inside block `bl` until the ray stops,
-    /// leaves the block, or (when `bl` is the block that no block-level
-    /// test lets the ray skip, `blocked`) enters a sub-block it may jump
-    /// across. Where the block has a skippable sub-block, each sub-block
-    /// face is a return to the level tests; in a blocked block the
-    /// sub-block test is made here, as the driver would make it.
-    #[inline(always)]
-    fn march_voxels(&self, c: &Course<'_>, cur: &mut Cursor, bl: usize, blocked: bool) -> Steps {
-        let ray = &c.ray;
-        let slot = self.index[bl];
-        let subs = self.sub_summary[bl];
-        let (occ, unk) = (subs >> 8, subs & 0xff);
-        let skippable = match c.stop {
-            StopRule::OccupiedOrUnknown => !(occ | unk) & 0xff,
-            _ => !occ & 0xff,
-        };
-        let shift = if skippable == 0 {
-            BLOCK_SHIFT as i32
-        } else {
-            SUB_SHIFT
-        };
-        let mut cell = per_axis(|a| cur.idx[a] >> shift);
-        loop {
-            let a = argmin3(&cur.tnext);
-            let t_out = cur.tnext[a];
-            let idx = cur.idx;
-            let vox = if slot == NO_BLOCK {
-                Default::default()
-            } else {
-                self.blocks[slot as usize].get(voxel_linear(
-                    idx[0] as usize & BLOCK_MASK,
-                    idx[1] as usize & BLOCK_MASK,
-                    idx[2] as usize & BLOCK_MASK,
-                ))
-            };
-            let hit = if vox.weight == 0 {
-                match c.stop {
-                    StopRule::Occupied => false,
-                    StopRule::OccupiedOrUnknown => true,
-                    StopRule::OccupiedOrUnknownInside(spheres) => {
-                        self.counts_unknown(c.spans, spheres, idx, cur.t, t_out)
+                let subs = self.sub_summary[bl];
+                let sc = [
+                    idx[0] >> SUB_SHIFT,
+                    idx[1] >> SUB_SHIFT,
+                    idx[2] >> SUB_SHIFT,
+                ];
+                let ss = sub_bits(subs, sub_bit(sc));
+                if ss & HAS_OCCUPIED == 0 {
+                    let (lo, hi) = cube_box(sc, SUB_SIDE);
+                    let (texit, ax) = box_exit(lo, hi);
+                    let until = skip_to(ss, t, texit);
+                    if until > t {
+                        jump = Some((lo, hi, texit, ax, until));
                     }
                 }
-            } else {
-                vox.tsdf < 0
+            }
+            if let Some((lo, hi, texit, ax, until)) = jump {
+                let texit = texit.max(t);
+                if until >= texit {
+                    // Across the cube's exit face.
+                    if texit as f64 >= t1 {
+                        return at_end(t1);
+                    }
+                    if texit > tmax {
+                        return at_end(texit as f64);
+                    }
+                    for a in 0..3 {
+                        if a == ax {
+                            idx[a] = if step[a] > 0 { hi[a] } else { lo[a] - 1 };
+                        } else {
+                            idx[a] =
+                                floor_clamp(o[a] + d[a] * texit, lo[a], hi[a].min(dims[a]) - 1);
+                        }
+                    }
+                    if idx[ax] < 0 || idx[ax] >= dims[ax] {
+                        return at_end(t1);
+                    }
+                    t = texit;
+                } else {
+                    // Into the cube, to the voxel where a sphere interval
+                    // starts; the distance is that voxel's entry.
+                    if until as f64 >= t1 {
+                        return at_end(t1);
+                    }
+                    if until > tmax {
+                        return at_end(until as f64);
+                    }
+                    let mut entry = t;
+                    for a in 0..3 {
+                        idx[a] = floor_clamp(o[a] + d[a] * until, lo[a], hi[a].min(dims[a]) - 1);
+                        if step[a] != 0 {
+                            entry = entry.max(ray.entry_time(a, idx[a]));
+                        }
+                    }
+                    t = entry.min(until);
+                    for (a, tn) in tnext.iter_mut().enumerate() {
+                        *tn = next_boundary(&idx, a);
+                    }
+                    // Rounding may land a voxel short: step on until the
+                    // voxel holds `until` (the voxels passed are before the
+                    // sphere intervals in a cube without occupied voxels),
+                    // so that the ray always advances past `until`.
+                    loop {
+                        let a = argmin3(&tnext);
+                        if tnext[a] > until {
+                            break;
+                        }
+                        t = tnext[a];
+                        idx[a] += step[a];
+                        if idx[a] < 0 || idx[a] >= dims[a] {
+                            return at_end(t1);
+                        }
+                        tnext[a] = next_boundary(&idx, a);
+                    }
+                    // Step from here (jumping again could land on the
+                    // same voxel and never advance).
+                    b = [
+                        idx[0] >> BLOCK_SHIFT,
+                        idx[1] >> BLOCK_SHIFT,
+                        idx[2] >> BLOCK_SHIFT,
+                    ];
+                    bl = self.block_linear(b[0] as usize, b[1] as usize, b[2] as usize);
+                }
+                if until >= texit {
+                    for (a, tn) in tnext.iter_mut().enumerate() {
+                        *tn = next_boundary(&idx, a);
+                    }
+                    continue;
+                }
+            }
+
+            // Voxel by voxel inside this block, back to the jumps at each
+            // sub-block boundary when another sub-block might be skipped.
+            let slot = self.index[bl];
+            let subs = self.sub_summary[bl];
+            let (occ, unk) = (subs >> 8, subs & 0xff);
+            let skippable = match stop {
+                StopRule::OccupiedOrUnknown => !(occ | unk) & 0xff,
+                _ => !occ & 0xff,
             };
-            if hit {
-                return Steps::Stop(RayHit {
-                    distance: (cur.t.max(0.0) as f64) * c.vs,
-                    stop: if vox.weight == 0 {
-                        RayStop::Unknown
-                    } else {
-                        RayStop::Occupied
-                    },
-                });
-            }
-            cur.t = t_out;
-            cur.idx[a] += ray.step[a];
-            if cur.idx[a] < 0 || cur.idx[a] >= c.dims[a] {
-                return Steps::Stop(c.at_end(c.t1));
-            }
-            if cur.t > c.tmax {
-                return Steps::Stop(c.at_end(cur.t as f64));
-            }
-            cur.tnext[a] = ray.exit_time(a, cur.idx[a]);
-            if cur.idx[a] >> shift != cell[a] {
-                let same_block = cur.idx[a] >> BLOCK_SHIFT == idx[a] >> BLOCK_SHIFT;
-                if !(blocked && same_block) {
-                    return Steps::Left;
+            let shift = if skippable == 0 {
+                BLOCK_SHIFT as i32
+            } else {
+                SUB_SHIFT
+            };
+            let cell = [idx[0] >> shift, idx[1] >> shift, idx[2] >> shift];
+            loop {
+                let a = argmin3(&tnext);
+                let t_out = tnext[a];
+                let vox = if slot == NO_BLOCK {
+                    Default::default()
+                } else {
+                    self.blocks[slot as usize].get(voxel_linear(
+                        idx[0] as usize & BLOCK_MASK,
+                        idx[1] as usize & BLOCK_MASK,
+                        idx[2] as usize & BLOCK_MASK,
+                    ))
+                };
+                let hit = if vox.weight == 0 {
+                    match stop {
+                        StopRule::Occupied => false,
+                        StopRule::OccupiedOrUnknown => true,
+                        StopRule::OccupiedOrUnknownInside(spheres) => {
+                            self.counts_unknown(spans, spheres, idx, t, t_out)
+                        }
+                    }
+                } else {
+                    vox.tsdf < 0
+                };
+                if hit {
+                    return RayHit {
+                        distance: (t.max(0.0) as f64) * vs,
+                        stop: if vox.weight == 0 {
+                            RayStop::Unknown
+                        } else {
+                            RayStop::Occupied
+                        },
+                    };
                 }
-                if let Some(j) = self.sub_jump(c, cur, bl) {
-                    return Steps::Jump(j);
+                t = t_out;
+                idx[a] += step[a];
+                if idx[a] < 0 || idx[a] >= dims[a] {
+                    return at_end(t1);
                 }
-                cell[a] = cur.idx[a] >> shift;
+                if t > tmax {
+                    return at_end(t as f64);
+                }
+                tnext[a] = next_boundary(&idx, a);
+                if idx[a] >> shift != cell[a] {
+                    break;
+                }
             }
         }
     }

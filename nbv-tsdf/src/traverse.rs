@@ -198,12 +198,6 @@ impl<F: PlaneTimes> GridRay<F> {
         self.plane_time(a, i + (self.step[a] < 0) as i32)
     }
 
-    /// The exit times of voxel `idx` along the three axes.
-    #[inline(always)]
-    pub(crate) fn exit_times(&self, idx: &[i32; 3]) -> [f32; 3] {
-        per_axis(|a| self.exit_time(a, idx[a]))
-    }
-
     /// Where the ray leaves the box of voxels `lo..hi` (exclusive), and
     /// across which axis (the first of the axes with the smallest exit;
     /// infinity and axis 0 when the ray is parallel to every axis). The

@@ -259,9 +259,14 @@ mod probe {
             (thread_cpu() - t, hits)
         };
         let (mut t_old, mut t_new) = (Vec::new(), Vec::new());
-        for round in 0..3 {
-            let (a, old) = cast(true);
-            let (b, new) = cast(false);
+        for round in 0..6 {
+            // ABBA order: a drift of the machine's load favours neither.
+            let ((a, old), (b, new)) = if round % 2 == 0 {
+                (cast(true), cast(false))
+            } else {
+                let new = cast(false);
+                (cast(true), new)
+            };
             t_old.push(a);
             t_new.push(b);
             if round == 0 {
