@@ -200,7 +200,9 @@ mod tests {
 /// traversal, compared bit for bit, and timed in alternating rounds on this
 /// thread (user + system CPU time from `/proc/thread-self/stat`, so that a
 /// loaded machine's waits do not count). Run with
-/// `NBV_CAST_PROBE=DIR cargo test --release -p nbv-tsdf --lib -- --ignored scenario_probe --nocapture`.
+/// `NBV_CAST_PROBE=DIR cargo test --release -p nbv-tsdf --lib -- --ignored scenario_probe --nocapture`
+/// (`NBV_CAST_PROBE_RULE=target` for the TARGET rule around the first
+/// candidate's aim point).
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod probe {
@@ -243,7 +245,16 @@ mod probe {
                 })
             })
             .collect();
-        let stop = StopRule::OccupiedOrUnknown;
+        // `NBV_CAST_PROBE_RULE=target`: the TARGET rule, a 0.5 m sphere
+        // around the first candidate's aim point.
+        let sphere = [nbv_core::Sphere {
+            center: cands[0].aim,
+            radius: 0.5,
+        }];
+        let stop = match std::env::var("NBV_CAST_PROBE_RULE").as_deref() {
+            Ok("target") => StopRule::OccupiedOrUnknownInside(&sphere),
+            _ => StopRule::OccupiedOrUnknown,
+        };
         let cast = |old: bool| -> (f64, Vec<RayHit>) {
             let t = thread_cpu();
             let hits: Vec<RayHit> = rays
