@@ -2,7 +2,9 @@
 //! (Section III-D).
 //!
 //! A ray is marched through the voxel grid with the Amanatides-Woo traversal
-//! in grid units (`f32`), visiting voxels in the order a naive voxel-by-voxel
+//! in grid units (`f32`; the ray, its plane times `(p - o) / d` and the
+//! cube geometry are module `traverse`'s, shared with the renderer),
+//! visiting voxels in the order a naive voxel-by-voxel
 //! march visits them. Before stepping voxel by voxel, the summary bits of
 //! the 32^3-voxel super-block, of the 8^3 block and of the 4^3 sub-block
 //! the ray is in are read: a cube that cannot stop the ray (see the crate
@@ -34,6 +36,10 @@
 //! `max_range` returns [`RayStop::LeftMap`] with the distance of the exit
 //! (0 when it never enters the grid).
 
+use crate::traverse::{
+    argmin3, cube_box, floor_clamp, sub_bit, sub_bits, GridRay, Offset, SUB_SHIFT, SUB_SIDE,
+    SUPER_VOXELS,
+};
 use crate::volume::{
     voxel_linear, TsdfVolume, BLOCK_MASK, BLOCK_SHIFT, BLOCK_SIDE, HAS_OCCUPIED, HAS_UNKNOWN,
     NO_BLOCK, SUPER_SHIFT,
@@ -41,19 +47,8 @@ use crate::volume::{
 use nbv_core::nalgebra::Point3;
 use nbv_core::{Ray, RayHit, RayStop, Sphere, StopRule};
 
-/// Voxels along a sub-block's edge, and its log2.
-const SUB_SIDE: i32 = 4;
-const SUB_SHIFT: i32 = 2;
-
-/// The summary bits (`HAS_UNKNOWN`, `HAS_OCCUPIED`) of sub-block `bit` of a
-/// block whose sub-block summary is `subs`.
-#[inline(always)]
-fn sub_bits(subs: u16, bit: u16) -> u8 {
-    (((subs >> bit) & 1) as u8 * HAS_UNKNOWN) | (((subs >> (8 + bit)) & 1) as u8 * HAS_OCCUPIED)
-}
-
-/// Voxels along a super-block's edge.
-const SUPER_VOXELS: i32 = 1 << SUPER_SHIFT;
+/// The cast's rays: plane times `(p - o) / d` (see module `traverse`).
+type CastRay = GridRay<Offset>;
 
 /// Half the diagonal of a voxel, voxels.
 const HALF_DIAGONAL: f64 = 0.866_025_403_784_438_6;
@@ -73,64 +68,6 @@ const INLINE_SPHERES: usize = 8;
 struct Span {
     outer: (f32, f32),
     inner: (f32, f32),
-}
-
-/// `floor` for `x >= -1` followed by a clamp to `[lo, hi]` with `lo >= 0`:
-/// truncation toward zero agrees with `floor` after such a clamp, without
-/// the libm call that `f32::floor` costs on baseline x86-64.
-#[inline(always)]
-fn floor_clamp(x: f32, lo: i32, hi: i32) -> i32 {
-    (x as i32).clamp(lo, hi)
-}
-
-/// The axis whose boundary the ray crosses next (ties: x before y before z).
-/// (The same as selects, "a strictly smaller time wins", measured 8 %
-/// slower in the TARGET gain: the branches predict well here.)
-#[inline(always)]
-fn argmin3(t: &[f32; 3]) -> usize {
-    if t[0] <= t[1] && t[0] <= t[2] {
-        0
-    } else if t[1] <= t[2] {
-        1
-    } else {
-        2
-    }
-}
-
-/// Where the ray `o + t d` (`inv` = 1 / d, `step` its signs) leaves the
-/// box of voxels `lo..hi` (exclusive), and across which axis (the first of
-/// the axes with the smallest exit; infinity and axis 0 when the ray is
-/// parallel to every axis). Written with selects: the three exits are
-/// computed, then compared, without a data-dependent branch.
-#[inline(always)]
-fn box_exit(
-    o: &[f32; 3],
-    inv: &[f32; 3],
-    step: &[i32; 3],
-    lo: [i32; 3],
-    hi: [i32; 3],
-) -> (f32, usize) {
-    let exit = |a: usize| {
-        let face = if step[a] > 0 { hi[a] } else { lo[a] };
-        let tt = (face as f32 - o[a]) * inv[a];
-        if step[a] == 0 {
-            f32::INFINITY
-        } else {
-            tt
-        }
-    };
-    let (t0, t1, t2) = (exit(0), exit(1), exit(2));
-    // Sequentially "a smaller exit wins", as a loop over the axes would.
-    let (mut texit, mut ax) = (t0, 0usize);
-    if t1 < texit {
-        texit = t1;
-        ax = 1;
-    }
-    if t2 < texit {
-        texit = t2;
-        ax = 2;
-    }
-    (texit, ax)
 }
 
 /// How far a cube with summary `s`, which the ray crosses over
@@ -279,7 +216,17 @@ impl TsdfVolume {
 
     /// The traversal proper (see the module docs); `t_start`, `t1` and
     /// `tmax64` in grid units.
-    #[allow(clippy::too_many_arguments)]
+    ///
+    /// One function of about 300 lines, a hot kernel kept whole on
+    /// purpose: the same traversal split into a driver and four functions
+    /// (the block-level tests, the sub-block test, the jump and the voxel
+    /// steps over a shared cursor), with results bit for bit the same, cast
+    /// the EXPLORATION rays of the Scenario 1 map 4 % to 21 % slower per ray
+    /// (thread CPU time, alternating rounds: the cursor and the jump left
+    /// registers for memory). The pieces it shares with the renderer (the
+    /// ray and its plane times, box exits, cube boxes, sub-block bits) are
+    /// in module `traverse`.
+    #[allow(clippy::too_many_arguments, clippy::too_many_lines)]
     #[inline(always)]
     fn march(
         &self,
@@ -306,20 +253,12 @@ impl TsdfVolume {
                 }
             }
         };
-        let o = [o64.x as f32, o64.y as f32, o64.z as f32];
-        let d = [dir.x as f32, dir.y as f32, dir.z as f32];
+        let ray = CastRay::new(
+            [o64.x as f32, o64.y as f32, o64.z as f32],
+            [dir.x as f32, dir.y as f32, dir.z as f32],
+        );
+        let (o, d, step) = (ray.o, ray.d, ray.step);
         let tmax = tmax64 as f32;
-        let mut step = [0i32; 3];
-        let mut inv = [f32::INFINITY; 3];
-        for a in 0..3 {
-            if d[a] > 0.0 {
-                step[a] = 1;
-                inv[a] = 1.0 / d[a];
-            } else if d[a] < 0.0 {
-                step[a] = -1;
-                inv[a] = 1.0 / d[a];
-            }
-        }
         let dims = [
             self.dims[0] as i32,
             self.dims[1] as i32,
@@ -330,30 +269,13 @@ impl TsdfVolume {
         for a in 0..3 {
             idx[a] = floor_clamp(o[a] + d[a] * t, 0, dims[a] - 1);
         }
-        let next_boundary = |idx: &[i32; 3], a: usize| -> f32 {
-            if step[a] == 0 {
-                f32::INFINITY
-            } else {
-                ((idx[a] + (step[a] > 0) as i32) as f32 - o[a]) * inv[a]
-            }
-        };
+        let next_boundary = |idx: &[i32; 3], a: usize| ray.exit_time(a, idx[a]);
         let mut tnext = [
             next_boundary(&idx, 0),
             next_boundary(&idx, 1),
             next_boundary(&idx, 2),
         ];
-        // A cube of `side` voxels at cube coordinates `cube`, as a box.
-        let cube_box = |cube: [i32; 3], side: i32| {
-            (
-                [cube[0] * side, cube[1] * side, cube[2] * side],
-                [
-                    (cube[0] + 1) * side,
-                    (cube[1] + 1) * side,
-                    (cube[2] + 1) * side,
-                ],
-            )
-        };
-        let box_exit = |lo: [i32; 3], hi: [i32; 3]| box_exit(&o, &inv, &step, lo, hi);
+        let box_exit = |lo: [i32; 3], hi: [i32; 3]| ray.box_exit(lo, hi);
         // The distance field: to occupied blocks under the rules under
         // which only occupied voxels (and spheres) stop a ray, whose cube
         // may hold unknown voxels; to blocks with occupied or unknown voxels
@@ -450,8 +372,7 @@ impl TsdfVolume {
                     idx[1] >> SUB_SHIFT,
                     idx[2] >> SUB_SHIFT,
                 ];
-                let bit = ((sc[2] & 1) << 2 | (sc[1] & 1) << 1 | (sc[0] & 1)) as u16;
-                let ss = sub_bits(subs, bit);
+                let ss = sub_bits(subs, sub_bit(sc));
                 if ss & HAS_OCCUPIED == 0 {
                     let (lo, hi) = cube_box(sc, SUB_SIDE);
                     let (texit, ax) = box_exit(lo, hi);
@@ -496,8 +417,7 @@ impl TsdfVolume {
                     for a in 0..3 {
                         idx[a] = floor_clamp(o[a] + d[a] * until, lo[a], hi[a].min(dims[a]) - 1);
                         if step[a] != 0 {
-                            let plane = (idx[a] + (step[a] < 0) as i32) as f32;
-                            entry = entry.max((plane - o[a]) * inv[a]);
+                            entry = entry.max(ray.entry_time(a, idx[a]));
                         }
                     }
                     t = entry.min(until);
