@@ -313,6 +313,75 @@ fn encode_at(
     if let (Value::Dynamic(_, inner), false) = (v, matches!(sig, Signature::Dynamic)) {
         return encode_at(inner, sig, out, path, depth + 1);
     }
+    match sig {
+        Signature::Void
+        | Signature::Bool
+        | Signature::Int8
+        | Signature::UInt8
+        | Signature::Int16
+        | Signature::UInt16
+        | Signature::Int32
+        | Signature::UInt32
+        | Signature::Int64
+        | Signature::UInt64
+        | Signature::Float
+        | Signature::Double
+        | Signature::String
+        | Signature::Raw => encode_scalar(v, sig, out, path)?,
+        Signature::List(e) | Signature::VarArgs(e) => encode_list(v, sig, e, out, path, depth)?,
+        Signature::Map(k, val) => encode_map(v, sig, (k, val), out, path, depth)?,
+        Signature::Tuple { elements, .. } => encode_tuple(v, sig, elements, out, path, depth)?,
+        Signature::Optional(e) => match v {
+            Value::Optional(None) | Value::Void => out.push(0),
+            Value::Optional(Some(inner)) => {
+                out.push(1);
+                encode_at(inner, e, out, path, depth + 1)?;
+            }
+            other => {
+                out.push(1);
+                encode_at(other, e, out, path, depth + 1)?;
+            }
+        },
+        Signature::Dynamic => {
+            let (s, inner) = match v {
+                Value::Dynamic(s, inner) => (s.clone(), inner.as_ref()),
+                other => (other.signature(), other),
+            };
+            let text = s.to_string();
+            put_u32(out, text.len(), v, sig, path)?;
+            out.extend_from_slice(text.as_bytes());
+            encode_at(inner, &s, out, path, depth + 1)?;
+        }
+        Signature::Object => match v {
+            Value::Object(o) => {
+                o.meta
+                    .to_value()
+                    .encode(&super::meta::meta_object_signature(), out)?;
+                out.extend_from_slice(&o.service.to_le_bytes());
+                out.extend_from_slice(&o.object.to_le_bytes());
+            }
+            _ => return Err(mismatch(v, sig, path)),
+        },
+        Signature::Unknown => {
+            return Err(QiError::TypeMismatch {
+                expected: sig.to_string(),
+                found: "a value (the unknown type X cannot be sent)".into(),
+                path: path.clone(),
+            })
+        }
+    }
+    Ok(())
+}
+
+/// Encodes a value of a scalar signature (void, bool, the integers, the
+/// floats, string and raw), converting integers and floats where lossless
+/// or as the wire type does.
+fn encode_scalar(
+    v: &Value,
+    sig: &Signature,
+    out: &mut Vec<u8>,
+    path: &mut String,
+) -> Result<(), QiError> {
     macro_rules! int {
         ($t:ty) => {{
             let x = int_of(v).ok_or_else(|| mismatch(v, sig, path))?;
@@ -379,89 +448,89 @@ fn encode_at(
             }
             _ => return Err(mismatch(v, sig, path)),
         },
-        Signature::List(e) | Signature::VarArgs(e) => match v {
-            Value::List(items) | Value::Tuple(items) => {
-                put_u32(out, items.len(), v, sig, path)?;
-                let base = path.len();
-                for (i, it) in items.iter().enumerate() {
-                    path.push_str(&format!("[{i}]"));
-                    encode_at(it, e, out, path, depth + 1)?;
-                    path.truncate(base);
-                }
+        _ => return Err(mismatch(v, sig, path)),
+    }
+    Ok(())
+}
+
+/// Encodes a list (or varargs) of elements of signature `e`.
+fn encode_list(
+    v: &Value,
+    sig: &Signature,
+    e: &Signature,
+    out: &mut Vec<u8>,
+    path: &mut String,
+    depth: usize,
+) -> Result<(), QiError> {
+    match v {
+        Value::List(items) | Value::Tuple(items) => {
+            put_u32(out, items.len(), v, sig, path)?;
+            let base = path.len();
+            for (i, it) in items.iter().enumerate() {
+                path.push_str(&format!("[{i}]"));
+                encode_at(it, e, out, path, depth + 1)?;
+                path.truncate(base);
             }
-            _ => return Err(mismatch(v, sig, path)),
-        },
-        Signature::Map(k, val) => match v {
-            Value::Map(pairs) => {
-                put_u32(out, pairs.len(), v, sig, path)?;
-                let base = path.len();
-                for (i, (a, b)) in pairs.iter().enumerate() {
-                    path.push_str(&format!("{{key {i}}}"));
-                    encode_at(a, k, out, path, depth + 1)?;
-                    path.truncate(base);
-                    path.push_str(&format!("{{value {i}}}"));
-                    encode_at(b, val, out, path, depth + 1)?;
-                    path.truncate(base);
-                }
-            }
-            _ => return Err(mismatch(v, sig, path)),
-        },
-        Signature::Tuple { elements, .. } => match v {
-            Value::Tuple(items) | Value::List(items) if items.len() == elements.len() => {
-                let base = path.len();
-                for (i, (it, e)) in items.iter().zip(elements).enumerate() {
-                    path.push_str(&format!(".{i}"));
-                    encode_at(it, e, out, path, depth + 1)?;
-                    path.truncate(base);
-                }
-            }
-            Value::Tuple(items) | Value::List(items) => {
-                return Err(QiError::TypeMismatch {
-                    expected: sig.to_string(),
-                    found: format!("{} of {} elements", v.kind_name(), items.len()),
-                    path: path.clone(),
-                })
-            }
-            _ => return Err(mismatch(v, sig, path)),
-        },
-        Signature::Optional(e) => match v {
-            Value::Optional(None) | Value::Void => out.push(0),
-            Value::Optional(Some(inner)) => {
-                out.push(1);
-                encode_at(inner, e, out, path, depth + 1)?;
-            }
-            other => {
-                out.push(1);
-                encode_at(other, e, out, path, depth + 1)?;
-            }
-        },
-        Signature::Dynamic => {
-            let (s, inner) = match v {
-                Value::Dynamic(s, inner) => (s.clone(), inner.as_ref()),
-                other => (other.signature(), other),
-            };
-            let text = s.to_string();
-            put_u32(out, text.len(), v, sig, path)?;
-            out.extend_from_slice(text.as_bytes());
-            encode_at(inner, &s, out, path, depth + 1)?;
         }
-        Signature::Object => match v {
-            Value::Object(o) => {
-                o.meta
-                    .to_value()
-                    .encode(&super::meta::meta_object_signature(), out)?;
-                out.extend_from_slice(&o.service.to_le_bytes());
-                out.extend_from_slice(&o.object.to_le_bytes());
+        _ => return Err(mismatch(v, sig, path)),
+    }
+    Ok(())
+}
+
+/// Encodes a map with keys of signature `k` and values of signature `val`.
+fn encode_map(
+    v: &Value,
+    sig: &Signature,
+    (k, val): (&Signature, &Signature),
+    out: &mut Vec<u8>,
+    path: &mut String,
+    depth: usize,
+) -> Result<(), QiError> {
+    match v {
+        Value::Map(pairs) => {
+            put_u32(out, pairs.len(), v, sig, path)?;
+            let base = path.len();
+            for (i, (a, b)) in pairs.iter().enumerate() {
+                path.push_str(&format!("{{key {i}}}"));
+                encode_at(a, k, out, path, depth + 1)?;
+                path.truncate(base);
+                path.push_str(&format!("{{value {i}}}"));
+                encode_at(b, val, out, path, depth + 1)?;
+                path.truncate(base);
             }
-            _ => return Err(mismatch(v, sig, path)),
-        },
-        Signature::Unknown => {
+        }
+        _ => return Err(mismatch(v, sig, path)),
+    }
+    Ok(())
+}
+
+/// Encodes a tuple of the signatures `elements` (a list of as many values
+/// is accepted too).
+fn encode_tuple(
+    v: &Value,
+    sig: &Signature,
+    elements: &[Signature],
+    out: &mut Vec<u8>,
+    path: &mut String,
+    depth: usize,
+) -> Result<(), QiError> {
+    match v {
+        Value::Tuple(items) | Value::List(items) if items.len() == elements.len() => {
+            let base = path.len();
+            for (i, (it, e)) in items.iter().zip(elements).enumerate() {
+                path.push_str(&format!(".{i}"));
+                encode_at(it, e, out, path, depth + 1)?;
+                path.truncate(base);
+            }
+        }
+        Value::Tuple(items) | Value::List(items) => {
             return Err(QiError::TypeMismatch {
                 expected: sig.to_string(),
-                found: "a value (the unknown type X cannot be sent)".into(),
+                found: format!("{} of {} elements", v.kind_name(), items.len()),
                 path: path.clone(),
             })
         }
+        _ => return Err(mismatch(v, sig, path)),
     }
     Ok(())
 }
