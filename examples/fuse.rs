@@ -168,11 +168,16 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn run() -> Result<(), Error> {
-    let args = Args::parse();
+/// A depth frame with the ground-truth pose nearest its stamp: stamp,
+/// seconds, the PNG's path, and the camera pose.
+type PosedFrame = (f64, PathBuf, Isometry3<f64>);
+
+/// The depth frames with a pose within `--max-dt`, at most `--max-frames`,
+/// and the count of frames without one.
+fn posed_frames(args: &Args) -> Result<(Vec<PosedFrame>, usize), Error> {
     let depth_list = tum::read_depth_list(&args.dir)?;
     let gt = tum::read_groundtruth(&args.dir.join("groundtruth.txt"))?;
-    let mut frames: Vec<(f64, PathBuf, Isometry3<f64>)> = Vec::new();
+    let mut frames: Vec<PosedFrame> = Vec::new();
     let mut unmatched = 0usize;
     for f in depth_list {
         match tum::nearest_pose(&gt, f.stamp) {
@@ -188,25 +193,17 @@ fn run() -> Result<(), Error> {
     if frames.is_empty() {
         return Err(format!("no depth frame has a pose within {} s", args.max_dt).into());
     }
-    let first = read_depth_png(&frames[0].1)?;
-    let intr = CameraIntrinsics {
-        width: first.width,
-        height: first.height,
-        fx: args.fx,
-        fy: args.fy,
-        cx: args.cx.unwrap_or((first.width as f64 - 1.0) / 2.0),
-        cy: args.cy.unwrap_or((first.height as f64 - 1.0) / 2.0),
-        min_range: args.min_range,
-        max_range: args.max_range,
-    };
-    intr.validate()?;
+    Ok((frames, unmatched))
+}
 
-    let bar_style = ProgressStyle::with_template(
-        "{msg:>10} [{bar:40}] {pos}/{len} frames ({elapsed}, eta {eta})",
-    )?
-    .progress_chars("=> ");
-
-    // Bounds: given, or the box around every measured point plus a margin.
+/// The map bounds: `--bounds`, or the box around every measured point
+/// (every 4th pixel in each direction) and camera position plus 0.1 m.
+fn map_bounds(
+    args: &Args,
+    frames: &[PosedFrame],
+    intr: &CameraIntrinsics,
+    bar_style: &ProgressStyle,
+) -> Result<Aabb, Error> {
     let bounds = match &args.bounds {
         Some(s) => {
             let b: Vec<f64> = s
@@ -228,7 +225,7 @@ fn run() -> Result<(), Error> {
             bar.set_message("bounds");
             let mut lo = Point3::new(f64::INFINITY, f64::INFINITY, f64::INFINITY);
             let mut hi = -lo;
-            for (_, path, pose) in &frames {
+            for (_, path, pose) in frames {
                 let img = read_depth_png(path)?;
                 for v in (0..img.height).step_by(4) {
                     for u in (0..img.width).step_by(4) {
@@ -255,7 +252,17 @@ fn run() -> Result<(), Error> {
             Aabb::new(lo - m, hi + m)?
         }
     };
+    Ok(bounds)
+}
 
+/// The fused map, each frame's integration time (ms) and the valid pixels.
+fn fuse(
+    args: &Args,
+    frames: &[PosedFrame],
+    intr: CameraIntrinsics,
+    bounds: Aabb,
+    bar_style: ProgressStyle,
+) -> Result<(TsdfVolume, Vec<f64>, usize), Error> {
     let mut cfg = TsdfConfig::with_bounds(bounds, args.voxel_size, args.trunc);
     cfg.carve_free_space = !args.band;
     let mut map = TsdfVolume::new(cfg)?;
@@ -293,6 +300,32 @@ fn run() -> Result<(), Error> {
         bar.inc(1);
     }
     bar.finish_and_clear();
+    Ok((map, times, valid_pixels))
+}
+
+fn run() -> Result<(), Error> {
+    let args = Args::parse();
+    let (frames, unmatched) = posed_frames(&args)?;
+    let first = read_depth_png(&frames[0].1)?;
+    let intr = CameraIntrinsics {
+        width: first.width,
+        height: first.height,
+        fx: args.fx,
+        fy: args.fy,
+        cx: args.cx.unwrap_or((first.width as f64 - 1.0) / 2.0),
+        cy: args.cy.unwrap_or((first.height as f64 - 1.0) / 2.0),
+        min_range: args.min_range,
+        max_range: args.max_range,
+    };
+    intr.validate()?;
+
+    let bar_style = ProgressStyle::with_template(
+        "{msg:>10} [{bar:40}] {pos}/{len} frames ({elapsed}, eta {eta})",
+    )?
+    .progress_chars("=> ");
+
+    let bounds = map_bounds(&args, &frames, &intr, &bar_style)?;
+    let (map, mut times, valid_pixels) = fuse(&args, &frames, intr, bounds, bar_style)?;
     let total_ms: f64 = times.iter().sum();
 
     let mut render_times = Vec::new();

@@ -60,7 +60,7 @@ use clap::Parser;
 use nalgebra::Point3;
 use nbv::core::{
     Aabb, CameraIntrinsics, Event, ExecError, FeetPose, IterationRecord, Planner, PlannerConfig,
-    PlannerError, PlannerObserver, Poi,
+    PlannerError, PlannerObserver, Poi, RunReport,
 };
 use nbv::nao::qi::{
     ClientConfig, NaoqiConfig, NaoqiExecutor, QiError, Session, TlsVerification, TumDepthPlayback,
@@ -341,8 +341,9 @@ fn write_outputs(out: &Path, json: &str, map: &TsdfVolume) -> Result<(), Error> 
     Ok(())
 }
 
-fn run(a: Args) -> Result<(), Error> {
-    // Everything is checked before the robot is contacted.
+/// The empty map, the POI and the start pose the options give, each option
+/// checked (before the robot is contacted).
+fn checked_world(a: &Args) -> Result<(TsdfVolume, Poi, FeetPose), Error> {
     if !(a.timeout.is_finite() && a.timeout > 0.0 && a.timeout <= 1.0e6) {
         return Err(bad(
             "timeout",
@@ -394,6 +395,12 @@ fn run(a: Args) -> Result<(), Error> {
         ));
     }
     let start = FeetPose::new(sx, sy, st);
+    Ok((map, poi, start))
+}
+
+fn run(a: Args) -> Result<(), Error> {
+    // Everything is checked before the robot is contacted.
+    let (map, poi, start) = checked_world(&a)?;
     let intr = intrinsics(&a)?;
     let mut source =
         TumDepthPlayback::open(&a.depth, intr).map_err(|e| bad("depth", e.to_string()))?;
@@ -516,14 +523,52 @@ fn run(a: Args) -> Result<(), Error> {
             }
             Ok(())
         }
-        Some(Err(e)) => Err(e),
+        Some(Err(e)) => Err(Error::from(e)),
         None => Ok(()),
     };
+    #[cfg(not(feature = "record"))]
+    let recorded: Result<(), Error> = Ok(());
+    let ends = RunEnds {
+        written,
+        rested,
+        recorded,
+    };
+    conclude(
+        &a.out,
+        result,
+        ends,
+        method,
+        (target_primitives, exploration_primitives),
+    )
+}
+
+/// How the steps after the run went: the outputs written, the safe posture
+/// taken, the recording finished (`Ok` without `--record`).
+struct RunEnds {
+    written: Result<(), Error>,
+    rested: Result<(), ExecError>,
+    recorded: Result<(), Error>,
+}
+
+/// Prints the table of a finished run and turns the run's end into the
+/// exit: the run's own error first (the other steps' errors printed), then
+/// a robot fault, then the outputs, the safe posture and the recording.
+fn conclude(
+    out: &Path,
+    result: Result<RunReport, PlannerError>,
+    ends: RunEnds,
+    method: Method,
+    (target_primitives, exploration_primitives): (usize, usize),
+) -> Result<(), Error> {
+    let RunEnds {
+        written,
+        rested,
+        recorded,
+    } = ends;
     let also = || {
         if let Err(e) = &written {
             eprintln!("nao_real: {e}");
         }
-        #[cfg(feature = "record")]
         if let Err(e) = &recorded {
             eprintln!("nao_real: {e}");
         }
@@ -561,12 +606,11 @@ fn run(a: Args) -> Result<(), Error> {
     }
     written?;
     rested.map_err(Error::SafePosture)?;
-    #[cfg(feature = "record")]
     recorded?;
     eprintln!(
         "{} iterations; report and mesh in {}",
         report.iterations.len(),
-        a.out.display()
+        out.display()
     );
     Ok(())
 }

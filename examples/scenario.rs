@@ -33,16 +33,19 @@ mod progress;
 use clap::{Parser, ValueEnum};
 use nbv::core::Behavior;
 use nbv::mesh_render::fig12_png;
+use nbv::nao::{NaoModel, PrimitiveLibrary};
 use nbv::report_table::{column, paper_row, render_table_beside_paper, table_rows, TableColumn};
 use nbv::scenario::{
     load_robot, load_scene, run_scenario_checkpointed, write_pictures, CheckpointedRun,
-    Checkpointing, Method, ScenarioOptions,
+    Checkpointing, Method, ScenarioOptions, ScenarioRun,
 };
+use nbv::sim::{Scene, World};
 use nbv::tsdf::Crop;
 use nbv::viz::{unknown_svg, UnknownSeries};
 use progress::Progress;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 
 #[derive(Clone, Copy, Debug, PartialEq, ValueEnum, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -160,8 +163,9 @@ fn record_path(base: &std::path::Path, m: Method, both: bool) -> PathBuf {
     base.with_file_name(format!("{stem}_{}.mcap", m.name()))
 }
 
-fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    let (out, saved) = match (&args.resume, &args.out) {
+/// The output folder and, with `--resume`, the options the run was started with.
+fn output_dir(args: &Args) -> Result<(PathBuf, Option<RunArgs>), Box<dyn std::error::Error>> {
+    match (&args.resume, &args.out) {
         (Some(dir), _) => {
             if args.record.is_some() {
                 return Err(
@@ -178,23 +182,33 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
             })?;
             let saved: RunArgs = serde_json::from_str(&text)
                 .map_err(|e| format!("{}: not a scenario run's options: {e}", path.display()))?;
-            (dir.clone(), Some(saved))
+            Ok((dir.clone(), Some(saved)))
         }
-        (None, Some(out)) => (out.clone(), None),
-        (None, None) => return Err("--out is required (unless --resume)".into()),
-    };
+        (None, Some(out)) => Ok((out.clone(), None)),
+        (None, None) => Err("--out is required (unless --resume)".into()),
+    }
+}
+
+/// `--gain-size WxH` as `(W, H)` pixels.
+fn parse_gain_size(s: &str) -> Result<(usize, usize), String> {
+    s.split_once('x')
+        .and_then(|(a, b)| Some((a.parse::<usize>().ok()?, b.parse::<usize>().ok()?)))
+        .ok_or_else(|| format!("--gain-size must look like 160x120, got '{s}'"))
+}
+
+/// What every method's run shares: the scene, its world and the robot.
+struct Setup {
+    scene: Scene,
+    world: Arc<World>,
+    model: Arc<NaoModel>,
+    library: Arc<PrimitiveLibrary>,
+}
+
+fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
+    let (out, saved) = output_dir(&args)?;
     let resuming = saved.is_some();
     let run_args = RunArgs::resolve(&args, saved)?;
-    let (w, h) = run_args
-        .gain_size
-        .split_once('x')
-        .and_then(|(a, b)| Some((a.parse::<usize>().ok()?, b.parse::<usize>().ok()?)))
-        .ok_or_else(|| {
-            format!(
-                "--gain-size must look like 160x120, got '{}'",
-                run_args.gain_size
-            )
-        })?;
+    let (w, h) = parse_gain_size(&run_args.gain_size)?;
     let (scene, world) = load_scene(&run_args.scene)?;
     eprintln!(
         "scene '{}': {} objects, POI r = {} m",
@@ -211,6 +225,12 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         library.exploration.len(),
         t.elapsed().as_secs_f64()
     );
+    let setup = Setup {
+        scene,
+        world,
+        model,
+        library,
+    };
     let methods: Vec<Method> = match run_args.method {
         MethodArg::Proposed => vec![Method::Proposed],
         MethodArg::Standard => vec![Method::Standard],
@@ -241,94 +261,11 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         opts.planner.max_iterations = run_args.max_iterations;
         let dir = out.join(m.name());
         std::fs::create_dir_all(&dir)?;
-        let mut progress = Progress {
-            bar: None,
-            quiet: args.quiet,
-            label: m.name().into(),
+        let Some(run) = run_method(&args, &run_args, &setup, &opts, &dir, resuming)? else {
+            stopped.push(m);
+            continue;
         };
-        let run = match &args.record {
-            None => {
-                // A method not started before the interruption starts anew.
-                let resume = resuming
-                    && nbv::checkpoint::ScenarioCheckpoint::state_path(&dir.join("checkpoint"))
-                        .exists();
-                let checkpoint = Checkpointing {
-                    dir: dir.clone(),
-                    resume,
-                    stop_after: args.stop_after,
-                };
-                if resume {
-                    eprintln!("[{}] resuming from {}", m.name(), dir.display());
-                }
-                match run_scenario_checkpointed(
-                    &scene,
-                    world.clone(),
-                    model.clone(),
-                    library.clone(),
-                    &opts,
-                    &checkpoint,
-                    &mut progress,
-                )? {
-                    CheckpointedRun::Finished(run) => run,
-                    CheckpointedRun::Stopped { iterations } => {
-                        eprintln!(
-                            "[{}] stopped after {iterations} iterations, saved in {}",
-                            m.name(),
-                            dir.join("checkpoint").display()
-                        );
-                        stopped.push(m);
-                        continue;
-                    }
-                }
-            }
-            #[cfg(feature = "record")]
-            Some(base) => {
-                let path = record_path(base, m, run_args.method == MethodArg::Both);
-                let rec = std::cell::RefCell::new(nbv::record::McapRecorder::create(
-                    &path,
-                    model.clone(),
-                )?);
-                let run = nbv::scenario::run_scenario_recorded(
-                    &scene,
-                    world.clone(),
-                    model.clone(),
-                    library.clone(),
-                    &opts,
-                    &rec,
-                    &mut progress,
-                )?;
-                let counts = rec.into_inner().finish()?;
-                let total: usize = counts.values().sum();
-                eprintln!(
-                    "[{}] recorded {total} messages in {}",
-                    m.name(),
-                    path.display()
-                );
-                run
-            }
-            #[cfg(not(feature = "record"))]
-            Some(base) => {
-                let _ = record_path(base, m, false);
-                return Err("--record needs the `record` feature: cargo run --release --features record --example scenario -- ...".into());
-            }
-        };
-        std::fs::write(
-            dir.join("report.json"),
-            serde_json::to_string_pretty(&run.report)?,
-        )?;
-        run.map.save(dir.join("map.tsdf"))?;
-        run.map.mesh(None).write_ply(dir.join("mesh.ply"))?;
-        run.map.write_octomap(dir.join("map.bt"))?;
-        let poi_mesh = run.map.mesh(Some(Crop::Sphere(scene.poi)));
-        poi_mesh.write_ply(dir.join("poi_mesh.ply"))?;
-        poi_meshes.push(poi_mesh);
-        // A saved run wrote its pictures as it went; a recorded one now.
-        let pics = if args.record.is_some() {
-            write_pictures(&run, &scene, &dir)?.len()
-        } else {
-            run.report.iterations.len()
-        };
-        eprintln!("[{}] wrote {} in {}", m.name(), pics + 5, dir.display());
+        poi_meshes.push(write_run(&args, &run, &setup.scene, &dir, m)?);
         runs.push((m, run));
     }
     if !stopped.is_empty() {
@@ -338,6 +275,136 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         );
         return Ok(());
     }
+    let series = write_figures(&out, &setup.scene, &runs, &poi_meshes)?;
+    write_summary(&out, &runs, &series)?;
+    let columns: Vec<(Method, TableColumn<'_>)> =
+        runs.iter().map(|(m, r)| (*m, column(*m, r))).collect();
+    print!("{}", render_table_beside_paper(&columns));
+    println!("paper: Table II (Scenario 1, real NAO; robot times in seconds), NBV counts and termination from Section IV-B's text");
+    Ok(())
+}
+
+/// Runs one method: saved in `dir/checkpoint` (resumed from there when
+/// resuming and it was started), or recorded with `--record`. `None`: it
+/// stopped after `--stop-after` iterations, saved.
+fn run_method(
+    args: &Args,
+    run_args: &RunArgs,
+    setup: &Setup,
+    opts: &ScenarioOptions,
+    dir: &Path,
+    resuming: bool,
+) -> Result<Option<ScenarioRun>, Box<dyn std::error::Error>> {
+    let m = opts.method;
+    let mut progress = Progress {
+        bar: None,
+        quiet: args.quiet,
+        label: m.name().into(),
+    };
+    let run = match &args.record {
+        None => {
+            // A method not started before the interruption starts anew.
+            let resume = resuming
+                && nbv::checkpoint::ScenarioCheckpoint::state_path(&dir.join("checkpoint"))
+                    .exists();
+            let checkpoint = Checkpointing {
+                dir: dir.to_path_buf(),
+                resume,
+                stop_after: args.stop_after,
+            };
+            if resume {
+                eprintln!("[{}] resuming from {}", m.name(), dir.display());
+            }
+            match run_scenario_checkpointed(
+                &setup.scene,
+                setup.world.clone(),
+                setup.model.clone(),
+                setup.library.clone(),
+                opts,
+                &checkpoint,
+                &mut progress,
+            )? {
+                CheckpointedRun::Finished(run) => run,
+                CheckpointedRun::Stopped { iterations } => {
+                    eprintln!(
+                        "[{}] stopped after {iterations} iterations, saved in {}",
+                        m.name(),
+                        dir.join("checkpoint").display()
+                    );
+                    return Ok(None);
+                }
+            }
+        }
+        #[cfg(feature = "record")]
+        Some(base) => {
+            let path = record_path(base, m, run_args.method == MethodArg::Both);
+            let rec = std::cell::RefCell::new(nbv::record::McapRecorder::create(
+                &path,
+                setup.model.clone(),
+            )?);
+            let run = nbv::scenario::run_scenario_recorded(
+                &setup.scene,
+                setup.world.clone(),
+                setup.model.clone(),
+                setup.library.clone(),
+                opts,
+                &rec,
+                &mut progress,
+            )?;
+            let counts = rec.into_inner().finish()?;
+            let total: usize = counts.values().sum();
+            eprintln!(
+                "[{}] recorded {total} messages in {}",
+                m.name(),
+                path.display()
+            );
+            run
+        }
+        #[cfg(not(feature = "record"))]
+        Some(base) => {
+            let _ = (record_path(base, m, false), run_args);
+            return Err("--record needs the `record` feature: cargo run --release --features record --example scenario -- ...".into());
+        }
+    };
+    Ok(Some(run))
+}
+
+/// Writes a finished run's report, map, meshes and (for a recorded run)
+/// pictures into `dir`; returns its POI mesh.
+fn write_run(
+    args: &Args,
+    run: &ScenarioRun,
+    scene: &Scene,
+    dir: &Path,
+    m: Method,
+) -> Result<nbv::tsdf::Mesh, Box<dyn std::error::Error>> {
+    std::fs::write(
+        dir.join("report.json"),
+        serde_json::to_string_pretty(&run.report)?,
+    )?;
+    run.map.save(dir.join("map.tsdf"))?;
+    run.map.mesh(None).write_ply(dir.join("mesh.ply"))?;
+    run.map.write_octomap(dir.join("map.bt"))?;
+    let poi_mesh = run.map.mesh(Some(Crop::Sphere(scene.poi)));
+    poi_mesh.write_ply(dir.join("poi_mesh.ply"))?;
+    // A saved run wrote its pictures as it went; a recorded one now.
+    let pics = if args.record.is_some() {
+        write_pictures(run, scene, dir)?.len()
+    } else {
+        run.report.iterations.len()
+    };
+    eprintln!("[{}] wrote {} in {}", m.name(), pics + 5, dir.display());
+    Ok(poi_mesh)
+}
+
+/// Writes `unknown.svg` (Fig. 11) and `fig12.png` (Fig. 12); returns the
+/// unknown-voxel curves.
+fn write_figures(
+    out: &Path,
+    scene: &Scene,
+    runs: &[(Method, ScenarioRun)],
+    poi_meshes: &[nbv::tsdf::Mesh],
+) -> Result<Vec<UnknownSeries>, Box<dyn std::error::Error>> {
     let series: Vec<UnknownSeries> = runs
         .iter()
         .map(|(m, r)| UnknownSeries {
@@ -372,6 +439,16 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         scene.poi.radius,
         320,
     )?;
+    Ok(series)
+}
+
+/// Writes `summary.json`: per method, the run's facts, its table cells and
+/// the paper's.
+fn write_summary(
+    out: &Path,
+    runs: &[(Method, ScenarioRun)],
+    series: &[UnknownSeries],
+) -> Result<(), Box<dyn std::error::Error>> {
     let summary: Vec<serde_json::Value> = runs
         .iter()
         .map(|(m, r)| {
@@ -407,10 +484,6 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?,
     )?;
-    let columns: Vec<(Method, TableColumn<'_>)> =
-        runs.iter().map(|(m, r)| (*m, column(*m, r))).collect();
-    print!("{}", render_table_beside_paper(&columns));
-    println!("paper: Table II (Scenario 1, real NAO; robot times in seconds), NBV counts and termination from Section IV-B's text");
     Ok(())
 }
 
