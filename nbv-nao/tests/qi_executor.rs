@@ -85,6 +85,19 @@ fn assert_floats(j: &Json, want: &[f64], tol: f64, what: &str) {
     }
 }
 
+/// Whether one of `regions` contains the point `(x, y, z)`.
+fn contains(regions: &[FreeRegion], x: f64, y: f64, z: f64) -> bool {
+    regions
+        .iter()
+        .any(|r| r.contains(&nalgebra::Point3::new(x, y, z)))
+}
+
+/// The point `fwd` ahead and `left` to the left of the feet pose `f`.
+fn at(f: &FeetPose, fwd: f64, left: f64) -> (f64, f64) {
+    let (s, c) = f.theta.sin_cos();
+    (f.x + c * fwd - s * left, f.y + s * fwd + c * left)
+}
+
 #[test]
 fn walk_primitive_observation_sequence() {
     let Some(f) = fake::FakeNaoqi::start("walk_primitive_observation_sequence") else {
@@ -123,15 +136,6 @@ fn walk_primitive_observation_sequence() {
     );
     // the body's shapes and the walking hull sit on the odometry feet
     // pose; the start clearance on the start pose
-    let contains = |regions: &[FreeRegion], x: f64, y: f64, z: f64| {
-        regions
-            .iter()
-            .any(|r| r.contains(&nalgebra::Point3::new(x, y, z)))
-    };
-    let at = |f: &FeetPose, fwd: f64, left: f64| {
-        let (s, c) = f.theta.sin_cos();
-        (f.x + c * fwd - s * left, f.y + s * fwd + c * left)
-    };
     let body = MotionExecutor::<Map>::body_regions(&exec);
     let blind = MotionExecutor::<Map>::blind_regions(&exec);
     // the torso, 0.35 m above the feet, is body; 0.3 m in front is not
@@ -152,7 +156,73 @@ fn walk_primitive_observation_sequence() {
     assert!((frames[1].image.data[0] - 2.0).abs() < 1e-6);
     assert_eq!(frames[0].intrinsics, intr);
 
-    // walk three steps forward, then play a whole-body primitive
+    let (prim, goal) = walk_and_play(&mut exec, &lib, &start);
+    // observation: two frames at the primitive's final posture
+    let mut obs = Vec::new();
+    MotionExecutor::<Map>::observe(&mut exec, &mut |fr| obs.push(fr)).unwrap();
+    assert_eq!(obs.len(), 2);
+    assert!(obs
+        .iter()
+        .all(|f| f.pose.translation.vector.iter().all(|v| v.is_finite())));
+
+    // the odometry localizer agrees with the executor and the fake's joints
+    let loc = exec.odometry();
+    let lf = loc.feet_pose().unwrap();
+    assert!((lf.x - goal.x).abs() < 1e-5 && (lf.y - goal.y).abs() < 1e-5);
+    let cam = loc.sensor_pose(0.0).unwrap();
+    let mut ws = nbv_kin::KinWorkspace::default();
+    let standing = model.standing();
+    let expect = model
+        .camera_pose(
+            &nbv_kin::Configuration {
+                base: goal.to_isometry() * standing.base,
+                q: prim.samples[0].clone(),
+            },
+            &mut ws,
+        )
+        .unwrap();
+    assert!(
+        (cam.translation.vector - expect.translation.vector).norm() < 1e-4,
+        "{cam:?} vs {expect:?}"
+    );
+
+    check_recorded_calls(&session, &model, &lib, &prim);
+    // the fake's joints are back at the primitive's first sample
+    let motion = session.service("ALMotion").unwrap();
+    let q = motion
+        .call(
+            "getAngles",
+            &[
+                Value::List(
+                    lib.joint_names
+                        .iter()
+                        .map(|s| Value::str(s.clone()))
+                        .collect(),
+                ),
+                Value::Bool(true),
+            ],
+        )
+        .unwrap();
+    let q: Vec<f64> = q
+        .as_slice()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    for (a, b) in q.iter().zip(&prim.samples[0]) {
+        assert!((a - b).abs() < 1e-6);
+    }
+}
+
+/// Walks three steps forward and plays a whole-body primitive; checks the
+/// report, the odometry and the regions known free after the walk. Returns
+/// the primitive and the feet goal.
+fn walk_and_play(
+    exec: &mut NaoqiExecutor<TumDepthPlayback>,
+    lib: &nbv_nao::PrimitiveLibrary,
+    start: &FeetPose,
+) -> (nbv_nao::MovementPrimitive, FeetPose) {
+    let start = *start;
     let steps = vec![
         Footstep {
             leg: Leg::Left,
@@ -184,7 +254,7 @@ fn walk_primitive_observation_sequence() {
         primitive: prim.id,
         feet_goal: goal,
     };
-    let report = MotionExecutor::<Map>::execute(&mut exec, &plan).unwrap();
+    let report = MotionExecutor::<Map>::execute(exec, &plan).unwrap();
     assert_eq!(report.steps, 3);
     assert!((report.walk_s - 3.0).abs() < 1e-9);
     assert!(
@@ -193,7 +263,7 @@ fn walk_primitive_observation_sequence() {
         report.primitive_s,
         prim.duration
     );
-    let feet = MotionExecutor::<Map>::feet_pose(&exec).unwrap();
+    let feet = MotionExecutor::<Map>::feet_pose(exec).unwrap();
     assert!(
         (feet.x - goal.x).abs() < 1e-5
             && (feet.y - goal.y).abs() < 1e-5
@@ -202,47 +272,29 @@ fn walk_primitive_observation_sequence() {
     );
     // the body now sits on the odometry feet; the walk's footprint (the
     // hull along the commanded steps) stays known free behind it
-    let body = MotionExecutor::<Map>::body_regions(&exec);
+    let body = MotionExecutor::<Map>::body_regions(exec);
     let (tx, ty) = at(&goal, 0.0, 0.0);
     assert!(contains(&body, tx, ty, 0.35), "body at the goal");
     // the hull at the feet now, the start clearance, and the hull at
     // (at least) each of the three footsteps' midpoints
-    let swept = MotionExecutor::<Map>::blind_regions(&exec);
+    let swept = MotionExecutor::<Map>::blind_regions(exec);
     assert!(swept.len() >= 2 + 3, "{} regions", swept.len());
     let (mx, my) = at(&start, 0.04, 0.0);
     assert!(contains(&swept, mx, my, 0.35), "swept midway");
 
-    // observation: two frames at the primitive's final posture
-    let mut obs = Vec::new();
-    MotionExecutor::<Map>::observe(&mut exec, &mut |fr| obs.push(fr)).unwrap();
-    assert_eq!(obs.len(), 2);
-    assert!(obs
-        .iter()
-        .all(|f| f.pose.translation.vector.iter().all(|v| v.is_finite())));
+    (prim, goal)
+}
 
-    // the odometry localizer agrees with the executor and the fake's joints
-    let loc = exec.odometry();
-    let lf = loc.feet_pose().unwrap();
-    assert!((lf.x - goal.x).abs() < 1e-5 && (lf.y - goal.y).abs() < 1e-5);
-    let cam = loc.sensor_pose(0.0).unwrap();
-    let mut ws = nbv_kin::KinWorkspace::default();
-    let standing = model.standing();
-    let expect = model
-        .camera_pose(
-            &nbv_kin::Configuration {
-                base: goal.to_isometry() * standing.base,
-                q: prim.samples[0].clone(),
-            },
-            &mut ws,
-        )
-        .unwrap();
-    assert!(
-        (cam.translation.vector - expect.translation.vector).norm() < 1e-4,
-        "{cam:?} vs {expect:?}"
-    );
-
-    // every call the fake recorded, in order
-    let rec = calls(&session);
+/// Every call the fake recorded, in order: wake-up and posture, the scan's
+/// head stops, the footsteps, the primitive's joint trajectories, the
+/// observation's head pitches and the reverse play back to standing.
+fn check_recorded_calls(
+    session: &Session,
+    model: &NaoModel,
+    lib: &nbv_nao::PrimitiveLibrary,
+    prim: &nbv_nao::MovementPrimitive,
+) {
+    let rec = calls(session);
     let names: Vec<String> = rec.iter().map(|c| format!("{}.{}", c.0, c.1)).collect();
     let mut i = 0;
     let mut expect_next = |want: &str| -> usize {
@@ -333,32 +385,6 @@ fn walk_primitive_observation_sequence() {
         "{:?}",
         &names[i..]
     );
-
-    // the fake's joints are back at the primitive's first sample
-    let motion = session.service("ALMotion").unwrap();
-    let q = motion
-        .call(
-            "getAngles",
-            &[
-                Value::List(
-                    lib.joint_names
-                        .iter()
-                        .map(|s| Value::str(s.clone()))
-                        .collect(),
-                ),
-                Value::Bool(true),
-            ],
-        )
-        .unwrap();
-    let q: Vec<f64> = q
-        .as_slice()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    for (a, b) in q.iter().zip(&prim.samples[0]) {
-        assert!((a - b).abs() < 1e-6);
-    }
 }
 
 #[test]
