@@ -50,3 +50,8 @@ pub fn look_at(eye: Point3<f64>, at: Point3<f64>) -> Isometry3<f64> {
 pub fn aabb(a: [f64; 3], b: [f64; 3]) -> Aabb {
     Aabb::new(Point3::from(a), Point3::from(b)).unwrap()
 }
+
+/// A camera at the origin looking along +x.
+pub fn view_along_x() -> Isometry3<f64> {
+    look_at(Point3::origin(), Point3::new(1.0, 0.0, 0.0))
+}
