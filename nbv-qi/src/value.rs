@@ -376,19 +376,14 @@ fn encode_at(
 /// Encodes a value of a scalar signature (void, bool, the integers, the
 /// floats, string and raw), converting integers and floats where lossless
 /// or as the wire type does.
-fn encode_scalar(
-    v: &Value,
-    sig: &Signature,
-    out: &mut Vec<u8>,
-    path: &mut String,
-) -> Result<(), QiError> {
+fn encode_scalar(v: &Value, sig: &Signature, out: &mut Vec<u8>, path: &str) -> Result<(), QiError> {
     macro_rules! int {
         ($t:ty) => {{
             let x = int_of(v).ok_or_else(|| mismatch(v, sig, path))?;
             let y = <$t>::try_from(x).map_err(|_| QiError::TypeMismatch {
                 expected: sig.to_string(),
                 found: format!("integer {x} out of range"),
-                path: path.clone(),
+                path: path.to_string(),
             })?;
             out.extend_from_slice(&y.to_le_bytes());
         }};
