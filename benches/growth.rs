@@ -15,8 +15,9 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use nbv_core::nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use nbv_core::{
-    Aabb, Behavior, CameraIntrinsics, Candidate, DepthFrame, DepthImage, FeetPose, GainEvaluator,
-    GroundMapParams, PlanningContext, PrimitiveId, PrimitiveView, Sphere, ViewGenerator, VolumeMap,
+    Aabb, Behavior, CameraIntrinsics, Candidate, DepthFrame, DepthImage, FeetPose, Fusion,
+    GainEvaluator, GroundMapParams, PlanningContext, PrimitiveId, PrimitiveView, Sphere,
+    ViewGenerator, VolumeMap,
 };
 use nbv_tsdf::{TsdfConfig, TsdfVolume};
 use nbv_views::{GainConfig, NbvViewGenerator, RayCastGain, ViewParams};
@@ -141,8 +142,12 @@ fn growth(c: &mut Criterion) {
     for scale in [1.0, 2.0, 4.0] {
         let b = bounds(scale);
         let map = map_of(b, &frames(&b, 24));
-        let ground = map.ground_maps(&params).expect("ground maps");
-        let collision = map.collision_grid(&params).expect("collision grid");
+        let ground = map
+            .ground_maps(&params, &nbv_core::RobotRegions::none())
+            .expect("ground maps");
+        let collision = map
+            .collision_grid(&params, &nbv_core::RobotRegions::none())
+            .expect("collision grid");
         let ctx = PlanningContext {
             map: &map,
             poi: &poi,
@@ -150,6 +155,7 @@ fn growth(c: &mut Criterion) {
             ground: &ground,
             collision: &collision,
             ground_params: &params,
+            regions: &nbv_core::RobotRegions::none(),
         };
         let mut cands: Vec<Candidate> = Vec::new();
         ViewGenerator::<TsdfVolume>::generate(&generator, &ctx, Behavior::Target, &mut cands);

@@ -9,10 +9,10 @@
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use nbv_core::nalgebra::{Isometry3, Point2, Point3};
 use nbv_core::{
-    Aabb, Behavior, Candidate, DepthFrame, ExecError, ExecutionReport, FeetPose, GainEvaluator,
-    Grid2D, GroundMapParams, GroundMaps, IntegrationStats, MapError, MotionExecutor, PlanAttempt,
-    PlanOutcome, Planner, PlannerConfig, PlanningContext, Poi, PrimitiveId, Ray, RayHit, RayStop,
-    StopRule, ViewGenerator, VolumeMap, VoxelGrid, VoxelState,
+    Aabb, Behavior, Candidate, DepthFrame, ExecError, ExecutionReport, FeetPose, Fusion,
+    GainEvaluator, Grid2D, GroundMapParams, GroundMaps, IntegrationStats, MapError, MotionExecutor,
+    PlanAttempt, PlanOutcome, Planner, PlannerConfig, PlanningContext, Poi, PrimitiveId, Ray,
+    RayHit, RayStop, RobotRegions, StopRule, ViewGenerator, VolumeMap, VoxelGrid, VoxelState,
 };
 use std::hint::black_box;
 
@@ -34,16 +34,13 @@ impl VolumeMap for Map {
     fn state(&self, _p: Point3<f64>) -> VoxelState {
         VoxelState::Unknown
     }
-    fn integrate(&mut self, _frame: &DepthFrame) -> Result<IntegrationStats, MapError> {
-        Ok(IntegrationStats::default())
-    }
     fn cast(&self, _ray: &Ray, max_range: f64, _stop: &StopRule<'_>) -> RayHit {
         RayHit {
             distance: max_range,
             stop: RayStop::MaxRange,
         }
     }
-    fn ground_maps(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError> {
+    fn ground_maps(&self, p: &GroundMapParams, _: &RobotRegions) -> Result<GroundMaps, MapError> {
         // 1 x 1 grids: three tiny allocations, the least a map can return.
         let g = Grid2D::filled(Point2::origin(), p.cell, 1, 1, false)?;
         Ok(GroundMaps {
@@ -53,11 +50,17 @@ impl VolumeMap for Map {
             frontier: Vec::new(),
         })
     }
-    fn collision_grid(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError> {
+    fn collision_grid(&self, p: &GroundMapParams, _: &RobotRegions) -> Result<VoxelGrid, MapError> {
         Ok(VoxelGrid::new(Point3::origin(), p.cell, [1, 1, 1])?)
     }
     fn unknown_in_sphere(&self, _center: Point3<f64>, _radius: f64) -> usize {
         0
+    }
+}
+
+impl Fusion for Map {
+    fn integrate(&mut self, _frame: &DepthFrame) -> Result<IntegrationStats, MapError> {
+        Ok(IntegrationStats::default())
     }
 }
 

@@ -92,8 +92,11 @@ fn scenario_cast(c: &mut Criterion) {
         sub.len()
     );
     let params = nbv::core::GroundMapParams::default();
-    let ground = nbv::core::VolumeMap::ground_maps(&map, &params).expect("ground maps");
-    let collision = nbv::core::VolumeMap::collision_grid(&map, &params).expect("collision grid");
+    let ground = nbv::core::VolumeMap::ground_maps(&map, &params, &nbv::core::RobotRegions::none())
+        .expect("ground maps");
+    let collision =
+        nbv::core::VolumeMap::collision_grid(&map, &params, &nbv::core::RobotRegions::none())
+            .expect("collision grid");
     let poi = scene.poi;
     let ctx = PlanningContext {
         map: &map,
@@ -102,6 +105,7 @@ fn scenario_cast(c: &mut Criterion) {
         ground: &ground,
         collision: &collision,
         ground_params: &params,
+        regions: &nbv::core::RobotRegions::none(),
     };
     let gain = &keep.gain;
     let (w, h) = (gain.config().width, gain.config().height);

@@ -17,7 +17,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use nbv::core::nalgebra::{Isometry3, Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
 use nbv::core::{
-    CameraIntrinsics, DepthFrame, DepthImage, GroundMapParams, Ray, Sphere, StopRule, VolumeMap,
+    CameraIntrinsics, DepthFrame, DepthImage, Fusion, GroundMapParams, Ray, Sphere, StopRule,
+    VolumeMap,
 };
 use nbv::tsdf::{TsdfConfig, TsdfVolume};
 use rayon::prelude::*;
@@ -223,10 +224,20 @@ fn benches(c: &mut Criterion) {
     });
     let gp = GroundMapParams::default();
     g.bench_function("ground_maps", |b| {
-        b.iter(|| black_box(map.ground_maps(&gp).expect("valid params")))
+        b.iter(|| {
+            black_box(
+                map.ground_maps(&gp, &nbv_core::RobotRegions::none())
+                    .expect("valid params"),
+            )
+        })
     });
     g.bench_function("collision_grid", |b| {
-        b.iter(|| black_box(map.collision_grid(&gp).expect("valid params")))
+        b.iter(|| {
+            black_box(
+                map.collision_grid(&gp, &nbv_core::RobotRegions::none())
+                    .expect("valid params"),
+            )
+        })
     });
     g.bench_function("mesh", |b| b.iter(|| black_box(map.mesh(None))));
     // The first cast after a change pays for the block distance field

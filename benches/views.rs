@@ -12,9 +12,9 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nbv_core::nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use nbv_core::{
-    Aabb, Behavior, CameraIntrinsics, Candidate, DepthFrame, DepthImage, FeetPose, GainEvaluator,
-    GroundMapParams, MapError, PlanningContext, PrimitiveId, PrimitiveView, Sphere, ViewGenerator,
-    VolumeMap,
+    Aabb, Behavior, CameraIntrinsics, Candidate, DepthFrame, DepthImage, FeetPose, Fusion,
+    GainEvaluator, GroundMapParams, MapError, PlanningContext, PrimitiveId, PrimitiveView, Sphere,
+    ViewGenerator, VolumeMap,
 };
 use nbv_tsdf::{TsdfConfig, TsdfVolume};
 use nbv_views::{GainConfig, NbvViewGenerator, RayCastGain, UnobservedVoxelGain, ViewParams};
@@ -123,8 +123,12 @@ fn views(c: &mut Criterion) {
         radius: 0.5,
     };
     let params = GroundMapParams::default();
-    let ground = map.ground_maps(&params).expect("ground maps");
-    let collision = map.collision_grid(&params).expect("collision grid");
+    let ground = map
+        .ground_maps(&params, &nbv_core::RobotRegions::none())
+        .expect("ground maps");
+    let collision = map
+        .collision_grid(&params, &nbv_core::RobotRegions::none())
+        .expect("collision grid");
     let ctx = PlanningContext {
         map: &map,
         poi: &poi,
@@ -132,6 +136,7 @@ fn views(c: &mut Criterion) {
         ground: &ground,
         collision: &collision,
         ground_params: &params,
+        regions: &nbv_core::RobotRegions::none(),
     };
     let generator =
         NbvViewGenerator::new(primitives(), primitives(), ViewParams::default()).expect("params");
@@ -176,6 +181,7 @@ fn views(c: &mut Criterion) {
                     ground: ctx.ground,
                     collision: ctx.collision,
                     ground_params: ctx.ground_params,
+                    regions: ctx.regions,
                 };
                 gain.evaluate(&cctx, Behavior::Target, &sub, &mut gains);
                 let cast = counting.casts.load(Ordering::Relaxed);
@@ -237,11 +243,6 @@ impl VolumeMap for Counting<'_> {
     fn state(&self, p: Point3<f64>) -> nbv_core::VoxelState {
         self.map.state(p)
     }
-    fn integrate(&mut self, _: &DepthFrame) -> Result<nbv_core::IntegrationStats, MapError> {
-        Err(MapError::InvalidParameter(
-            "a read-only view of the map".into(),
-        ))
-    }
     fn cast(
         &self,
         ray: &nbv_core::Ray,
@@ -251,11 +252,25 @@ impl VolumeMap for Counting<'_> {
         self.casts.fetch_add(1, Ordering::Relaxed);
         self.map.cast(ray, max_range, stop)
     }
-    fn ground_maps(&self, p: &GroundMapParams) -> Result<nbv_core::GroundMaps, MapError> {
-        self.map.ground_maps(p)
+    fn voxel_dims(&self) -> [usize; 3] {
+        self.map.voxel_dims()
     }
-    fn collision_grid(&self, p: &GroundMapParams) -> Result<nbv_core::VoxelGrid, MapError> {
-        self.map.collision_grid(p)
+    fn voxel_state(&self, v: [usize; 3]) -> nbv_core::VoxelState {
+        self.map.voxel_state(v)
+    }
+    fn ground_maps(
+        &self,
+        p: &GroundMapParams,
+        r: &nbv_core::RobotRegions,
+    ) -> Result<nbv_core::GroundMaps, MapError> {
+        self.map.ground_maps(p, r)
+    }
+    fn collision_grid(
+        &self,
+        p: &GroundMapParams,
+        r: &nbv_core::RobotRegions,
+    ) -> Result<nbv_core::VoxelGrid, MapError> {
+        self.map.collision_grid(p, r)
     }
     fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize {
         self.map.unknown_in_sphere(center, radius)

@@ -28,7 +28,7 @@
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use nbv::core::nalgebra::{Isometry3, Point3};
-use nbv::core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, VolumeMap};
+use nbv::core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, Fusion, VolumeMap};
 use nbv::sim::tum;
 use nbv::tsdf::{TsdfConfig, TsdfVolume};
 use std::path::{Path, PathBuf};

@@ -32,9 +32,9 @@ pub use crate::scenario::{
 pub use nbv_core::nalgebra::{Isometry3, Point3, Vector3};
 pub use nbv_core::{
     Aabb, Behavior, CameraIntrinsics, Candidate, DepthFrame, DepthImage, ExecError, FeetPose,
-    GainEvaluator, Localizer, MotionExecutor, Planner, PlannerConfig, PlannerError,
-    PlannerObserver, PlanningContext, Poi, RayStop, RunReport, Sphere, Termination, ViewGenerator,
-    VolumeMap, VoxelState,
+    Fusion, GainEvaluator, Localizer, MotionExecutor, Planner, PlannerConfig, PlannerError,
+    PlannerObserver, PlanningContext, Poi, RayStop, RobotRegions, RunReport, Sphere, Termination,
+    ViewGenerator, VolumeMap, VoxelState,
 };
 pub use nbv_nao::sim_executor::{SimNaoConfig, SimulatedNao};
 pub use nbv_nao::{NaoModel, PrimitiveLibrary, PrimitiveSet};

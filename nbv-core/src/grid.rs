@@ -221,8 +221,7 @@ impl Connectivity {
 
 /// A region of space the robot knows to be free of obstacles because its
 /// own body is there now or has been there (see
-/// [`GroundMapParams::free_regions`] and [`GroundMapParams::blind_regions`]
-/// for the two rules that apply them).
+/// [`crate::RobotRegions`] for the two rules that apply them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum FreeRegion {
     /// Vertical cylinder: centre `(x, y)`, radius and height range, metres.
@@ -370,7 +369,7 @@ impl FreeRegion {
 /// observed there; a voxel in one of `blind` (space the body has swept)
 /// counts as empty only while it is unknown, so an observed obstacle there
 /// still counts. Every [`crate::VolumeMap`] applies this one rule
-/// ([`GroundMapParams::counts_as_empty`]).
+/// ([`crate::RobotRegions::counts_as_empty`]).
 pub fn region_counts_as_empty(
     free: &[FreeRegion],
     blind: &[FreeRegion],
@@ -391,17 +390,6 @@ pub struct GroundMapParams {
     pub z_max: f64,
     /// Dilation of M2D into M2D^e, cells (`r_e`, default 2).
     pub dilation: usize,
-    /// Regions whose voxels count as empty whatever was observed there:
-    /// the volume the robot's body occupies now (the planner adds
-    /// [`crate::MotionExecutor::body_regions`] each iteration; default none).
-    pub free_regions: Vec<FreeRegion>,
-    /// Regions whose *unknown* voxels count as empty while observed occupied
-    /// ones still count: the volume the robot's body has swept (the planner
-    /// adds [`crate::MotionExecutor::blind_regions`] each iteration; the name
-    /// is that of the blanket ring around the feet these regions replaced;
-    /// default none).
-    #[serde(default)]
-    pub blind_regions: Vec<FreeRegion>,
 }
 
 impl Default for GroundMapParams {
@@ -411,14 +399,13 @@ impl Default for GroundMapParams {
             z_min: 0.15,
             z_max: 0.85,
             dilation: 2,
-            free_regions: Vec::new(),
-            blind_regions: Vec::new(),
         }
     }
 }
 
 impl GroundMapParams {
-    /// Checks positive cell size and `z_min < z_max`, all finite.
+    /// Checks positive cell size and `z_min < z_max`, all finite. (The
+    /// robot's regions are checked by [`crate::RobotRegions::validate`].)
     pub fn validate(&self) -> Result<(), CoreError> {
         if !self.cell.is_finite() || self.cell <= 0.0 {
             return Err(CoreError::OutOfRange {
@@ -434,31 +421,7 @@ impl GroundMapParams {
                 expected: "finite and < z_max",
             });
         }
-        if let Some(i) = self
-            .free_regions
-            .iter()
-            .chain(&self.blind_regions)
-            .position(|r| !r.is_valid())
-        {
-            return Err(CoreError::OutOfRange {
-                what: "ground map free region",
-                value: i as f64,
-                expected: "every free region finite with a non-negative size (value = its index)",
-            });
-        }
         Ok(())
-    }
-
-    /// Whether a world point is inside one of the free regions.
-    pub fn is_free_region(&self, p: &Point3<f64>) -> bool {
-        self.free_regions.iter().any(|r| r.contains(p))
-    }
-
-    /// Whether a voxel centred at `c` counts as empty because of a region:
-    /// in a free region whatever it holds, in a blind region only while
-    /// `unknown` ([`region_counts_as_empty`]).
-    pub fn counts_as_empty(&self, c: &Point3<f64>, unknown: bool) -> bool {
-        region_counts_as_empty(&self.free_regions, &self.blind_regions, c, unknown)
     }
 }
 
@@ -755,9 +718,9 @@ mod tests {
         ];
         for r in bad {
             assert!(!r.is_valid(), "{r:?}");
-            let p = GroundMapParams {
-                free_regions: vec![cyl, r],
-                ..GroundMapParams::default()
+            let p = crate::RobotRegions {
+                free: vec![cyl, r],
+                blind: Vec::new(),
             };
             assert!(p.validate().is_err());
         }
@@ -799,29 +762,6 @@ mod tests {
     }
 
     #[test]
-    fn free_regions_override_blind_regions_only_unknown() {
-        let cyl = |x: f64| FreeRegion::Cylinder {
-            center: Point2::new(x, 0.0),
-            radius: 0.2,
-            z_min: 0.0,
-            z_max: 1.0,
-        };
-        let p = GroundMapParams {
-            free_regions: vec![cyl(0.0)],
-            blind_regions: vec![cyl(1.0)],
-            ..GroundMapParams::default()
-        };
-        let body = Point3::new(0.1, 0.0, 0.5);
-        let swept = Point3::new(1.1, 0.0, 0.5);
-        let neither = Point3::new(2.0, 0.0, 0.5);
-        // the body: empty whatever was observed
-        assert!(p.counts_as_empty(&body, true) && p.counts_as_empty(&body, false));
-        // swept: only unknown space counts as empty
-        assert!(p.counts_as_empty(&swept, true) && !p.counts_as_empty(&swept, false));
-        assert!(!p.counts_as_empty(&neither, true));
-    }
-
-    #[test]
     fn ground_map_params_defaults_are_table_one() {
         let p = GroundMapParams::default();
         assert_eq!(
@@ -832,16 +772,6 @@ mod tests {
         let mut q = p.clone();
         q.z_max = f64::NAN;
         assert!(q.validate().is_err());
-        let mut q = p.clone();
-        q.free_regions.push(FreeRegion::Cylinder {
-            center: Point2::origin(),
-            radius: 0.3,
-            z_min: 0.0,
-            z_max: 1.0,
-        });
-        assert!(q.is_free_region(&Point3::new(0.1, 0.1, 0.5)));
-        assert!(!q.is_free_region(&Point3::new(0.5, 0.1, 0.5)));
-        assert!(!p.is_free_region(&Point3::new(0.1, 0.1, 0.5)));
     }
 
     #[test]

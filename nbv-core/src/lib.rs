@@ -10,7 +10,8 @@
 //!
 //! | trait | paper | responsibility |
 //! |---|---|---|
-//! | [`VolumeMap`] | M3D (Section III, III-C, III-E) | fuse depth, answer voxel states, cast rays, derive M2D / MU / M2D^e / M'3D |
+//! | [`VolumeMap`] | M3D (Section III, III-C, III-E) | answer voxel states, cast rays; M2D / MU / M2D^e / M'3D are provided ([`derived`]) |
+//! | [`Fusion`] | KinectFusion (Section III) | fuse depth frames into a [`VolumeMap`] |
 //! | [`ViewGenerator`] | GenPOIViewPoses, GenExplorationViewPoses, FilterPoses (III-B, III-C, III-E) | candidate triplets (V_i, p_i, J_l(i)) |
 //! | [`GainEvaluator`] | EvaluatePoses (III-D, eq. 10-11) | one gain per candidate |
 //! | [`MotionExecutor`] | CheckMovPrimitiveCollisions, PlanWalkTo, WalkTo, ExecuteMovPrimitive, Observation, InitialScan | the robot |
@@ -32,10 +33,12 @@
 
 pub mod camera;
 pub mod candidate;
+pub mod derived;
 pub mod error;
 pub mod geom;
 pub mod grid;
 pub mod planner;
+pub mod regions;
 pub mod report_table;
 pub mod traits;
 pub mod voxel;
@@ -53,9 +56,10 @@ pub use planner::{
     PlannerConfig, PlannerObserver, PlannerState, RunReport, StepDurations, Termination,
     UnreachablePolicy, DEFAULT_GAIN_THRESHOLD,
 };
+pub use regions::RobotRegions;
 pub use traits::{
-    ExecutionReport, GainEvaluator, IntegrationStats, Localizer, MotionExecutor, PlanAttempt,
-    PlanOutcome, PlanningContext, ViewGenerator, VolumeMap,
+    ExecutionReport, Fusion, GainEvaluator, IntegrationStats, Localizer, MotionExecutor,
+    PlanAttempt, PlanOutcome, PlanningContext, ViewGenerator, VolumeMap,
 };
 pub use voxel::{RayHit, RayStop, StopRule, VoxelState};
 

@@ -9,6 +9,7 @@ use crate::candidate::{Behavior, Candidate};
 use crate::error::{ExecError, LocalizationError, MapError};
 use crate::geom::{Aabb, FeetPose, Poi, Ray, Sphere};
 use crate::grid::{FreeRegion, GroundMapParams, GroundMaps, VoxelGrid};
+use crate::regions::RobotRegions;
 use crate::voxel::{RayHit, StopRule, VoxelState};
 use nalgebra::{Isometry3, Point3};
 use serde::{Deserialize, Serialize};
@@ -22,8 +23,31 @@ pub struct IntegrationStats {
     pub updated_voxels: usize,
 }
 
-/// M3D: a volume of occupied / empty / unknown voxels that depth frames are
-/// fused into (Section III). Implementations: `nbv_tsdf::TsdfVolume`.
+/// M3D: a volume of occupied / empty / unknown voxels (Section III).
+/// Implementations: `nbv_tsdf::TsdfVolume`, `nbv_views::DenseStateMap`.
+///
+/// # What a map must write
+///
+/// Four methods: [`Self::voxel_size`], [`Self::bounds`], [`Self::state`]
+/// and [`Self::cast`]. Everything else is provided, computed from the
+/// voxel states by the functions of [`crate::derived`] (whose docs give
+/// the voxel grid and the rules of the derived maps):
+///
+/// | method | provided version |
+/// |---|---|
+/// | [`Self::voxel_dims`] | the bounds' extent in whole voxels |
+/// | [`Self::voxel_state`] | [`Self::state`] at the voxel's centre |
+/// | [`Self::ground_maps`] | M2D, MU, frontier, M2D^e, voxel by voxel |
+/// | [`Self::collision_grid`] | M'3D, voxel by voxel |
+/// | [`Self::unknown_in_sphere`] | a count over the sphere's bounding box |
+/// | [`Self::unknown_cover`] | one box per 8^3 voxels ([`crate::derived::RayEntry::Anywhere`]) |
+/// | [`Self::stops_every_ray_within`] | `false` (nothing known) |
+/// | [`Self::first_stopping_ball`] | the loop over `stops_every_ray_within` |
+///
+/// A map overrides a provided method only to answer faster (or tighter,
+/// for the last three); an override of a derived map must give what the
+/// provided version gives on the same voxel states (`nbv_tsdf` tests its
+/// overrides that way). Fusing depth frames is the separate [`Fusion`].
 ///
 /// Thread safety: the query methods take `&self` and must be callable from
 /// many threads at once (gain evaluation casts rays in parallel), hence the
@@ -31,15 +55,89 @@ pub struct IntegrationStats {
 pub trait VolumeMap: Sync {
     /// Edge of one voxel, metres (`e_3D`, default 0.011).
     fn voxel_size(&self) -> f64;
-    /// The mapped volume, world, metres.
+    /// The mapped volume, world, metres: the voxel grid starts at its
+    /// `min` corner.
     fn bounds(&self) -> Aabb;
     /// State of the voxel containing `p`; outside the bounds is `Unknown`.
     fn state(&self, p: Point3<f64>) -> VoxelState;
-    /// Fuses one depth frame. A frame with a non-finite pose or a malformed
-    /// image is an error and leaves the map unchanged.
-    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError>;
     /// Casts `ray` up to `max_range` metres with the given stop rule.
     fn cast(&self, ray: &Ray, max_range: f64, stop: &StopRule<'_>) -> RayHit;
+
+    /// Voxels along x, y and z of the grid (see [`crate::derived`]). The
+    /// provided method rounds the bounds' extent up to whole voxels
+    /// ([`crate::derived::grid_dims`]); a map that knows its dimensions
+    /// should return them (they must agree).
+    fn voxel_dims(&self) -> [usize; 3] {
+        crate::derived::grid_dims(&self.bounds(), self.voxel_size())
+    }
+    /// State of voxel `v` of the grid (`v[a] < voxel_dims()[a]`; outside the
+    /// grid is `Unknown`). The provided method asks [`Self::state`] at the
+    /// voxel's centre; every derived map reads the voxels through this
+    /// method, so a map with direct voxel access should override it.
+    fn voxel_state(&self, v: [usize; 3]) -> VoxelState {
+        let d = self.voxel_dims();
+        if (0..3).any(|a| v[a] >= d[a]) {
+            return VoxelState::Unknown;
+        }
+        self.state(crate::derived::voxel_center(
+            &self.bounds().min,
+            self.voxel_size(),
+            v,
+        ))
+    }
+
+    /// M2D, MU, their frontier and M2D^e (Section III-C, III-E), with the
+    /// robot's `regions` freed ([`RobotRegions`]). Errors on invalid
+    /// parameters or regions ([`MapError::InvalidParameter`]) and on maps
+    /// too large ([`MapError::Memory`]). Provided:
+    /// [`crate::derived::ground_maps`].
+    fn ground_maps(
+        &self,
+        p: &GroundMapParams,
+        regions: &RobotRegions,
+    ) -> Result<GroundMaps, MapError> {
+        crate::derived::ground_maps(self, p, regions)
+    }
+    /// M'3D: the collision grid at `p.cell` over `[z_min, z_max]` (Section
+    /// III-E), with the robot's `regions` freed; errors as
+    /// [`Self::ground_maps`]. Provided: [`crate::derived::collision_grid`].
+    fn collision_grid(
+        &self,
+        p: &GroundMapParams,
+        regions: &RobotRegions,
+    ) -> Result<VoxelGrid, MapError> {
+        crate::derived::collision_grid(self, p, regions)
+    }
+    /// Number of unknown voxels whose centre lies inside the sphere (Fig.
+    /// 11). Provided: [`crate::derived::unknown_in_sphere`].
+    fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize {
+        crate::derived::unknown_in_sphere(self, center, radius)
+    }
+
+    /// Boxes (world, metres) that together hold every voxel at which a ray
+    /// can stop under [`StopRule::OccupiedOrUnknownInside`]`(&[*sphere])`
+    /// after travelling a non-zero distance: each such voxel's whole cube,
+    /// widened by at least 2 % of a voxel for the rounding of a traversal,
+    /// lies inside one box. A ray that crosses none of the boxes scores 0
+    /// under the TARGET gain of eq. (11), so it need not be cast (Section
+    /// III-D). `out` is cleared first; no boxes means no ray can score.
+    /// The boxes must not depend on the number of threads.
+    ///
+    /// Those voxels are unknown with their centre inside the sphere; a map
+    /// whose `cast` steps from voxel to face-adjacent voxel may leave out the
+    /// ones whose six face neighbours all stop rays (occupied, or unknown
+    /// inside the sphere), which no ray can enter
+    /// ([`crate::derived::RayEntry::FaceNeighbours`]).
+    ///
+    /// The provided method gives one tight box per 8^3 voxels around the
+    /// unknown voxels inside the sphere
+    /// ([`crate::derived::unknown_cover`] with
+    /// [`crate::derived::RayEntry::Anywhere`]: correct for any `cast` that
+    /// stops in the grid's voxels).
+    fn unknown_cover(&self, sphere: &Sphere, out: &mut Vec<Aabb>) {
+        crate::derived::unknown_cover(self, sphere, crate::derived::RayEntry::Anywhere, out)
+    }
+
     /// Whether a ray from `origin` that reaches any point within `radius`
     /// metres of `center` has stopped under [`StopRule::OccupiedOrUnknown`]
     /// (at an occupied or unknown voxel) or left the map before it, so that
@@ -80,44 +178,18 @@ pub trait VolumeMap: Sync {
         }
         None
     }
-    /// M2D, MU, their frontier and M2D^e (Section III-C, III-E).
-    fn ground_maps(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError>;
-    /// M'3D: the collision grid at `p.cell` over `[z_min, z_max]` (Section III-E).
-    fn collision_grid(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError>;
-    /// Number of unknown voxels whose centre lies inside the sphere (Fig. 11).
-    fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize;
+}
 
-    /// Boxes (world, metres) that together hold every voxel at which a ray
-    /// can stop under [`StopRule::OccupiedOrUnknownInside`]`(&[*sphere])`
-    /// after travelling a non-zero distance: each such voxel's whole cube,
-    /// widened by at least 2 % of a voxel for the rounding of a traversal,
-    /// lies inside one box. A ray that crosses none of the boxes scores 0
-    /// under the TARGET gain of eq. (11), so it need not be cast (Section
-    /// III-D). `out` is cleared first; no boxes means no ray can score.
-    ///
-    /// Those voxels are unknown with their centre inside the sphere; a map
-    /// whose `cast` steps from voxel to face-adjacent voxel may leave out the
-    /// ones whose six face neighbours all stop rays (occupied, or unknown
-    /// inside the sphere), which no ray can enter.
-    ///
-    /// The provided method gives one box, the sphere's bounding cube grown
-    /// by a voxel: always correct, and no help to the caller. Maps that
-    /// know where their unknown voxels are (`nbv_tsdf::TsdfVolume`: one
-    /// tight box per 8^3 block around the enterable ones) should override
-    /// it; the boxes must not depend on the number of threads.
-    fn unknown_cover(&self, sphere: &Sphere, out: &mut Vec<Aabb>) {
-        out.clear();
-        let m = sphere.radius + self.voxel_size();
-        if !(m.is_finite() && sphere.center.iter().all(|v| v.is_finite())) {
-            // A degenerate sphere holds no voxel centre.
-            return;
-        }
-        let h = nalgebra::Vector3::repeat(m);
-        out.push(Aabb {
-            min: sphere.center - h,
-            max: sphere.center + h,
-        });
-    }
+/// A map that depth frames are fused into (Section III: M3D is built by
+/// KinectFusion from the head camera's frames). The planner needs it for
+/// InitialScan and Observation; generators, evaluators and executors only
+/// read the map ([`VolumeMap`]), so a read-only view of a map (a wrapper,
+/// an analytic world) implements [`VolumeMap`] alone.
+/// Implementations: `nbv_tsdf::TsdfVolume`, `nbv_views::DenseStateMap`.
+pub trait Fusion: VolumeMap {
+    /// Fuses one depth frame. A frame with a non-finite pose or a malformed
+    /// image is an error and leaves the map unchanged.
+    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError>;
 }
 
 /// Everything a generator, an evaluator and an executor's `plan` may read in
@@ -136,6 +208,10 @@ pub struct PlanningContext<'a, M: ?Sized> {
     pub collision: &'a VoxelGrid,
     /// The parameters the maps were built with.
     pub ground_params: &'a GroundMapParams,
+    /// The robot's regions the maps were built with (the planner's
+    /// [`crate::PlannerConfig::known_free`] plus the executor's body and
+    /// swept regions of this iteration).
+    pub regions: &'a RobotRegions,
 }
 
 /// Candidate triplets for the current behaviour (GenPOIViewPoses,
@@ -259,7 +335,7 @@ pub trait MotionExecutor<M: VolumeMap + ?Sized> {
     /// volume of its body at its current posture, in the executor's own
     /// frame of truth (where it believes it stands). Voxels there count as
     /// empty in M2D, MU, M2D^e and M'3D whatever was observed
-    /// ([`GroundMapParams::free_regions`]): the body occupies that space,
+    /// ([`RobotRegions::free`]): the body occupies that space,
     /// so no obstacle can. The default is none.
     ///
     /// A new robot needs them: its own body is in the map (or unknown under
@@ -280,7 +356,7 @@ pub trait MotionExecutor<M: VolumeMap + ?Sized> {
     /// steps it walked, in the executor's frame of truth), and at the start
     /// the volume it stands in. There, unknown voxels count as empty while
     /// observed occupied ones still count
-    /// ([`GroundMapParams::blind_regions`]): the body passed without
+    /// ([`RobotRegions::blind`]): the body passed without
     /// touching anything, but the executor's belief of where it walked may
     /// be off, so what the camera has seen wins. The default is none.
     fn blind_regions(&self) -> Vec<FreeRegion> {

@@ -75,7 +75,7 @@ fn other_bad_config_values_are_invalid_config() {
         },
         {
             let mut c = PlannerConfig::default();
-            c.ground.free_regions.push(FreeRegion::Cylinder {
+            c.known_free.blind.push(FreeRegion::Cylinder {
                 center: Point2::new(0.0, f64::NAN),
                 radius: 0.2,
                 z_min: 0.0,

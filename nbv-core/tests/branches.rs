@@ -632,14 +632,24 @@ fn body_regions_reach_the_planning_context() {
         z_min: 0.0,
         z_max: 0.6,
     }];
+    exec.blind = vec![nbv_core::FreeRegion::Box(bounds())];
     let mut cfg = config(2);
-    cfg.ground.free_regions = vec![nbv_core::FreeRegion::Box(bounds())];
+    cfg.known_free.free = vec![nbv_core::FreeRegion::Box(bounds())];
     let gen = FakeGen::repeat(batch(0..1), 2);
     let mut p = planner(gen, FakeEval::new(&[(0, 6000.0)]), exec, cfg);
     p.run(&mut ()).unwrap();
     // Config region + body region, every iteration (never accumulated).
     assert_eq!(*p.generator().free_regions_seen.borrow(), vec![2, 2]);
-    assert_eq!(p.config().ground.free_regions.len(), 1);
+    assert_eq!(p.config().known_free.free.len(), 1);
+    // The map got the same regions as its own argument: the configured
+    // and body regions free, the swept one blind.
+    let seen = p.map().regions_seen.lock().unwrap().clone();
+    assert_eq!(seen.len(), 2);
+    for r in seen {
+        assert_eq!((r.free.len(), r.blind.len()), (2, 1));
+        assert_eq!(r.free[0], nbv_core::FreeRegion::Box(bounds()));
+        assert_eq!(r.blind[0], nbv_core::FreeRegion::Box(bounds()));
+    }
 }
 
 #[test]

@@ -10,7 +10,7 @@
 //! - **The body now** ([`body_regions`]): each collision shape of the
 //!   current posture, bounded by a box in the feet frame. The body occupies
 //!   that space, so no obstacle can: its voxels count as empty whatever the
-//!   map holds (`GroundMapParams::free_regions`).
+//!   map holds (`RobotRegions::free`).
 //! - **What the body has swept** ([`BodyHull`], [`swept_regions`]): the box
 //!   in the feet frame around every shape of the walking postures (the
 //!   standing posture and both extremes of the arm swing,
@@ -23,7 +23,7 @@
 //!   larger than the body (the air between the legs and beside the knees),
 //!   so only *unknown* voxels there count as empty; an observed obstacle
 //!   still counts
-//!   (`GroundMapParams::blind_regions`), also where the executor's belief
+//!   (`RobotRegions::blind`), also where the executor's belief
 //!   of where it walked is off.
 //!
 //! Nothing else is: space next to the body that the camera has not seen

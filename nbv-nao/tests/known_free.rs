@@ -13,7 +13,8 @@ mod common;
 
 use nalgebra::{Point2, Point3};
 use nbv_core::{
-    FeetPose, FreeRegion, Grid2D, GroundMapParams, GroundMaps, MotionExecutor, VolumeMap, VoxelGrid,
+    FeetPose, FreeRegion, Grid2D, GroundMapParams, GroundMaps, MotionExecutor, RobotRegions,
+    VolumeMap, VoxelGrid,
 };
 use nbv_kin::footstep::FootstepPlanner;
 use nbv_nao::known_free::BodyHull;
@@ -67,14 +68,18 @@ fn setup(clearance: f64) -> (SimulatedNao, TsdfVolume) {
     (nao, map)
 }
 
-/// The planning maps' parameters with the executor's regions, as the
-/// planner builds them (Algorithm 1 line 4).
-fn params(nao: &SimulatedNao) -> GroundMapParams {
-    GroundMapParams {
-        free_regions: MotionExecutor::<TsdfVolume>::body_regions(nao),
-        blind_regions: MotionExecutor::<TsdfVolume>::blind_regions(nao),
-        ..GroundMapParams::default()
+/// The executor's regions, as the planner passes them to the planning
+/// maps (Algorithm 1 line 4; the map parameters are the defaults).
+fn params(nao: &SimulatedNao) -> RobotRegions {
+    RobotRegions {
+        free: MotionExecutor::<TsdfVolume>::body_regions(nao),
+        blind: MotionExecutor::<TsdfVolume>::blind_regions(nao),
     }
+}
+
+/// Table I's map parameters.
+fn gp() -> GroundMapParams {
+    GroundMapParams::default()
 }
 
 fn free_in_m2d(g: &GroundMaps, x: f64, y: f64) -> bool {
@@ -101,14 +106,14 @@ fn a_straight_walk_leaves_its_footprint_free_and_its_side_unknown() {
     assert!((feet.x - goal.x).abs() < 0.1, "{feet:?}");
 
     let p = params(&nao);
-    let g = map.ground_maps(&p).unwrap();
+    let g = map.ground_maps(&gp(), &p).unwrap();
     // The hull's half-width: the walking postures' widest shape.
     let (model, _) = robot();
     let hull = BodyHull::walking(model, Some(&WalkClearance::default())).unwrap();
     assert!(hull.max.y > 0.1 && hull.max.y < 0.2, "{hull:?}");
     // Every M2D cell along the walked line is free (the body swept it),
     // and so is M'3D there at every height.
-    let m3 = map.collision_grid(&p).unwrap();
+    let m3 = map.collision_grid(&gp(), &p).unwrap();
     let mut x = start.x;
     while x <= goal.x {
         assert!(
@@ -175,12 +180,12 @@ fn a_primitive_reaching_into_unseen_space_beside_the_robot_is_rejected() {
     let reach = nao.reachability();
     // Known free is the body and its hull only: the arm leaves it into
     // space never seen, which M'3D counts as occupied.
-    let grid: VoxelGrid = map.collision_grid(&params(&nao)).unwrap();
+    let grid: VoxelGrid = map.collision_grid(&gp(), &params(&nao)).unwrap();
     let c = reach.check_primitive(id, feet, &grid).unwrap();
     assert!(c.hit, "{id:?} moves into unseen space and passed: {c:?}");
     // The old blanket ring (unknown within 0.6 m counts as empty) let it pass.
-    let ring = GroundMapParams {
-        blind_regions: vec![FreeRegion::Cylinder {
+    let ring = RobotRegions {
+        blind: vec![FreeRegion::Cylinder {
             center: Point2::new(feet.x, feet.y),
             radius: 0.6,
             z_min: -1.0,
@@ -188,7 +193,7 @@ fn a_primitive_reaching_into_unseen_space_beside_the_robot_is_rejected() {
         }],
         ..params(&nao)
     };
-    let grid = map.collision_grid(&ring).unwrap();
+    let grid = map.collision_grid(&gp(), &ring).unwrap();
     let c = reach.check_primitive(id, feet, &grid).unwrap();
     assert!(!c.hit, "with the ring the same primitive is clear: {c:?}");
 }
@@ -202,12 +207,12 @@ fn the_robot_cell_is_free_at_start_up_only_by_the_start_clearance() {
     // would keep no candidate.
     let (nao, map) = setup(0.0);
     let p = params(&nao);
-    let g = map.ground_maps(&p).unwrap();
+    let g = map.ground_maps(&gp(), &p).unwrap();
     assert!(free_in_m2d(&g, 0.5, 1.0));
     assert!(*g.m2d_e.at_world(0.5, 1.0).unwrap());
     assert!(!free_in_m2d(&g, 0.5, 1.3));
     // The torso is free in M'3D (the body occupies it); 0.3 m beside it is not.
-    let m3 = map.collision_grid(&p).unwrap();
+    let m3 = map.collision_grid(&gp(), &p).unwrap();
     let [i, j, k] = m3.cell_of(&Point3::new(0.5, 1.0, 0.3)).unwrap();
     assert!(!m3.occupied(i, j, k));
     let [i, j, k] = m3.cell_of(&Point3::new(0.5, 1.3, 0.3)).unwrap();
@@ -216,7 +221,7 @@ fn the_robot_cell_is_free_at_start_up_only_by_the_start_clearance() {
     // With the default start clearance (0.6 m), the robot's cell is
     // connected to the space around it; beyond it everything is unknown.
     let (nao, map) = setup(SimNaoConfig::default().start_clearance);
-    let g = map.ground_maps(&params(&nao)).unwrap();
+    let g = map.ground_maps(&gp(), &params(&nao)).unwrap();
     assert!(!*g.m2d_e.at_world(0.5, 1.0).unwrap());
     let conn = nbv_core::Connectivity::new(&g.m2d_e);
     assert!(conn.connected((0.5, 1.0), (0.85, 1.0)));

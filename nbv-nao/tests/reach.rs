@@ -6,9 +6,8 @@
 
 use nalgebra::{Point2, Point3};
 use nbv_core::{
-    Aabb, Candidate, FeetPose, Grid2D, GroundMapParams, GroundMaps, IntegrationStats, MapError,
-    PlanOutcome, PlanningContext, Poi, PrimitiveId, Ray, RayHit, RayStop, StopRule, VolumeMap,
-    VoxelGrid, VoxelState,
+    Aabb, Candidate, FeetPose, Grid2D, GroundMapParams, GroundMaps, PlanOutcome, PlanningContext,
+    Poi, PrimitiveId, Ray, RayHit, RayStop, StopRule, VolumeMap, VoxelGrid, VoxelState,
 };
 use nbv_nao::euler::EulerSampling;
 use nbv_nao::{NaoModel, NaoReachability, PrimitiveLibrary, PrimitiveParams, PrimitiveSet};
@@ -28,23 +27,11 @@ impl VolumeMap for NoMap {
     fn state(&self, _p: Point3<f64>) -> VoxelState {
         VoxelState::Unknown
     }
-    fn integrate(&mut self, _f: &nbv_core::DepthFrame) -> Result<IntegrationStats, MapError> {
-        Ok(IntegrationStats::default())
-    }
     fn cast(&self, _r: &Ray, max_range: f64, _s: &StopRule<'_>) -> RayHit {
         RayHit {
             distance: max_range,
             stop: RayStop::MaxRange,
         }
-    }
-    fn ground_maps(&self, _p: &GroundMapParams) -> Result<GroundMaps, MapError> {
-        Err(MapError::InvalidParameter("not used".into()))
-    }
-    fn collision_grid(&self, _p: &GroundMapParams) -> Result<VoxelGrid, MapError> {
-        Err(MapError::InvalidParameter("not used".into()))
-    }
-    fn unknown_in_sphere(&self, _c: Point3<f64>, _r: f64) -> usize {
-        0
     }
 }
 
@@ -127,6 +114,7 @@ fn free_space_is_feasible_with_a_walk_plan() {
         ground: &ground,
         collision: &grid,
         ground_params: &params,
+        regions: &nbv_core::RobotRegions::none(),
     };
     let id = forward_leaner(r);
     let a = r
@@ -166,6 +154,7 @@ fn a_box_in_front_of_the_leaning_camera_is_a_primitive_collision() {
         ground: &ground,
         collision: &grid,
         ground_params: &params,
+        regions: &nbv_core::RobotRegions::none(),
     };
     let a = r.plan(&ctx, &candidate(feet, id)).unwrap();
     assert_eq!(a.outcome, PlanOutcome::PrimitiveCollision);
@@ -206,6 +195,7 @@ fn a_walled_in_goal_is_walk_infeasible() {
         ground: &ground,
         collision: &grid,
         ground_params: &params,
+        regions: &nbv_core::RobotRegions::none(),
     };
     let id = r.library.standard[0].id;
     let a = r
@@ -255,6 +245,7 @@ fn unknown_primitives_and_bad_candidates_are_errors() {
         ground: &ground,
         collision: &grid,
         ground_params: &params,
+        regions: &nbv_core::RobotRegions::none(),
     };
     assert!(r
         .plan(

@@ -1,7 +1,7 @@
 //! Ground-truth metrics against analytic cases: a cube on a plane.
 
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
-use nbv_core::{DepthFrame, Poi, VolumeMap};
+use nbv_core::{DepthFrame, Fusion, Poi, VolumeMap};
 use nbv_sim::{mesh_accuracy, PoiTruth, Scene, World};
 use nbv_tsdf::{Crop, TsdfConfig, TsdfVolume};
 

@@ -3,16 +3,17 @@
 //! that a TARGET gain casts only the rays that can score (Section III-D,
 //! eq. 10). Unknown voxels that a ray cannot enter (all six face
 //! neighbours occupied or themselves unknown inside the sphere, such as
-//! the unseen inside of an object) are left out.
+//! the unseen inside of an object) are left out. The boxes are those of
+//! [`nbv_core::derived::unknown_cover`] with
+//! [`nbv_core::derived::RayEntry::FaceNeighbours`] (the same blocks, rules
+//! and merging); this version skips the blocks whose summary holds no
+//! unknown voxel and works on the blocks in parallel.
 
 use crate::volume::{voxel_linear, TsdfVolume, BLOCK_SHIFT, BLOCK_SIDE, HAS_UNKNOWN, NO_BLOCK};
-use nbv_core::nalgebra::{Point3, Vector3};
+use nbv_core::derived::{merge_voxel_boxes as merge, voxel_boxes_to_world, VoxelBox};
+use nbv_core::nalgebra::Point3;
 use nbv_core::{Aabb, Sphere};
 use rayon::prelude::*;
-
-/// Widening of each box, voxels: covers the `f32` rounding of the
-/// traversal, which places a ray to about 1e-4 voxel.
-const COVER_PAD: f64 = 0.05;
 
 impl TsdfVolume {
     pub(crate) fn unknown_cover_impl(&self, sphere: &Sphere, out: &mut Vec<Aabb>) {
@@ -48,21 +49,7 @@ impl TsdfVolume {
         // Fewer boxes, the same union: boxes that abut along x (then y,
         // then z) with equal extents across are one box.
         let boxes = merge(merge(merge(boxes, 0), 1), 2);
-        let vs = self.cfg.voxel_size;
-        let corner = |idx: [usize; 3], off: f64| {
-            Point3::from(
-                self.origin
-                    + Vector3::new(
-                        (idx[0] as f64 + off) * vs,
-                        (idx[1] as f64 + off) * vs,
-                        (idx[2] as f64 + off) * vs,
-                    ),
-            )
-        };
-        out.extend(boxes.iter().map(|b| Aabb {
-            min: corner(b.lo, -COVER_PAD),
-            max: corner(b.hi, 1.0 + COVER_PAD),
-        }));
+        voxel_boxes_to_world(&Point3::from(self.origin), self.cfg.voxel_size, &boxes, out);
     }
 
     /// Whether a ray can reach the voxel `v` (unknown, centre inside
@@ -134,97 +121,5 @@ impl TsdfVolume {
             }
         }
         (mn[0] != usize::MAX).then_some(VoxelBox { lo: mn, hi: mx })
-    }
-}
-
-/// An inclusive box of voxel indices.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct VoxelBox {
-    lo: [usize; 3],
-    hi: [usize; 3],
-}
-
-/// Merges each box into an earlier one when the two abut along `axis` and
-/// have the same extents along the other axes (found by those extents);
-/// the union is unchanged and the order deterministic.
-fn merge(boxes: Vec<VoxelBox>, axis: usize) -> Vec<VoxelBox> {
-    let mut out: Vec<VoxelBox> = Vec::with_capacity(boxes.len());
-    // Candidates need not be adjacent in the list: look them up by their
-    // extents across and the face they would meet.
-    let mut open: std::collections::HashMap<([usize; 2], [usize; 2], usize), usize> =
-        std::collections::HashMap::new();
-    for b in boxes {
-        let others: Vec<usize> = (0..3).filter(|&a| a != axis).collect();
-        let key = |bx: &VoxelBox, end: usize| {
-            (
-                [bx.lo[others[0]], bx.hi[others[0]]],
-                [bx.lo[others[1]], bx.hi[others[1]]],
-                end,
-            )
-        };
-        if let Some(&i) = open.get(&key(&b, b.lo[axis])) {
-            let prev = out[i];
-            open.remove(&key(&prev, prev.hi[axis] + 1));
-            out[i].hi[axis] = b.hi[axis];
-            open.insert(key(&out[i], out[i].hi[axis] + 1), i);
-        } else {
-            out.push(b);
-            open.insert(key(&b, b.hi[axis] + 1), out.len() - 1);
-        }
-    }
-    out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn vb(lo: [usize; 3], hi: [usize; 3]) -> VoxelBox {
-        VoxelBox { lo, hi }
-    }
-
-    #[test]
-    fn merging_keeps_the_union_and_joins_only_exact_neighbours() {
-        let boxes = vec![
-            vb([0, 0, 0], [7, 7, 7]),
-            vb([8, 0, 0], [15, 7, 7]),
-            vb([16, 0, 0], [20, 7, 7]), // abuts: joins the row
-            vb([24, 0, 0], [31, 7, 7]), // a gap: stays
-            vb([0, 8, 0], [7, 15, 7]),
-            vb([8, 8, 0], [15, 14, 7]), // other y extent: stays
-        ];
-        let x = merge(boxes.clone(), 0);
-        assert_eq!(
-            x,
-            vec![
-                vb([0, 0, 0], [20, 7, 7]),
-                vb([24, 0, 0], [31, 7, 7]),
-                vb([0, 8, 0], [7, 15, 7]),
-                vb([8, 8, 0], [15, 14, 7]),
-            ]
-        );
-        let xy = merge(x, 1);
-        assert_eq!(
-            xy.len(),
-            4,
-            "no two boxes share x and z extents and abut in y"
-        );
-        let col = merge(vec![vb([0, 0, 0], [7, 7, 7]), vb([0, 8, 0], [7, 15, 7])], 1);
-        assert_eq!(col, vec![vb([0, 0, 0], [7, 15, 7])]);
-        let stack = merge(vec![vb([0, 0, 0], [7, 7, 7]), vb([0, 0, 8], [7, 7, 15])], 2);
-        assert_eq!(stack, vec![vb([0, 0, 0], [7, 7, 15])]);
-        // The union, voxel by voxel.
-        let inside = |bs: &[VoxelBox], p: [usize; 3]| {
-            bs.iter()
-                .any(|b| (0..3).all(|a| b.lo[a] <= p[a] && p[a] <= b.hi[a]))
-        };
-        let merged = merge(merge(merge(boxes.clone(), 0), 1), 2);
-        for x in 0..34 {
-            for y in 0..17 {
-                for z in 0..9 {
-                    assert_eq!(inside(&boxes, [x, y, z]), inside(&merged, [x, y, z]));
-                }
-            }
-        }
     }
 }

@@ -3,28 +3,28 @@
 //! collision grid M'3D, and the number of unknown voxels in a sphere
 //! (Fig. 11).
 //!
-//! A voxel belongs to a 2D cell (or a cell of M'3D) when its centre lies in
-//! the cell, and counts when its centre's z lies in `[z_min, z_max]`. Only
-//! voxels of the grid are considered; voxels whose centre lies in one of
-//! [`GroundMapParams::free_regions`] (the robot's body now) count as empty,
-//! and unknown voxels in one of [`GroundMapParams::blind_regions`] (what
-//! the body has swept) count as empty, by the one rule of
-//! [`nbv_core::region_counts_as_empty`] that every map applies. The scans read the
+//! These override the provided methods of [`nbv_core::VolumeMap`] and
+//! follow the rules of [`nbv_core::derived`]: a voxel belongs to a 2D cell
+//! (or a cell of M'3D) when its centre lies in the cell, and counts when
+//! its centre's z lies in `[z_min, z_max]`. Only voxels of the grid are
+//! considered; voxels whose centre lies in one of [`RobotRegions::free`]
+//! (the robot's body now) count as empty, and unknown voxels in one of
+//! [`RobotRegions::blind`] (what the body has swept) count as empty, by the
+//! one rule of [`nbv_core::region_counts_as_empty`]. The scans read the
 //! block summaries first: an unallocated block is all unknown and an
 //! all-empty block contributes nothing, so only mixed blocks are read voxel
 //! by voxel. Both maps are computed in parallel over rows of cells; the
 //! output is a pure function of the map (no reduction order issues).
 
 use crate::volume::{TsdfVolume, BLOCK_SHIFT, HAS_OCCUPIED, HAS_UNKNOWN, NO_BLOCK};
+use nbv_core::derived::{check_inputs, collision_dims, plane_dims};
 use nbv_core::nalgebra::{Point2, Point3};
 use nbv_core::{
-    region_counts_as_empty, FreeRegion, Grid2D, GroundMapParams, GroundMaps, MapError, VoxelGrid,
+    region_counts_as_empty, FreeRegion, Grid2D, GroundMapParams, GroundMaps, MapError,
+    RobotRegions, VoxelGrid,
 };
 use rayon::prelude::*;
 use std::ops::Range;
-
-/// The most cells a derived map may have (guards against a tiny cell size).
-const MAX_CELLS: usize = 200_000_000;
 
 impl TsdfVolume {
     /// World coordinate of voxel centre `i` along axis `a` (the same
@@ -189,12 +189,12 @@ impl TsdfVolume {
         flags
     }
 
-    /// The free and blind regions of `p` that may contain a voxel centre of
+    /// The free and blind regions of `regions` that may contain a voxel centre of
     /// the voxel ranges (a row of cells): the scans then test only those
     /// (a walk's swept regions number in the hundreds).
     fn regions_meeting(
         &self,
-        p: &GroundMapParams,
+        regions: &RobotRegions,
         xr: &Range<usize>,
         yr: &Range<usize>,
         zr: &Range<usize>,
@@ -210,39 +210,23 @@ impl TsdfVolume {
                 .copied()
                 .collect()
         };
-        (pick(&p.free_regions), pick(&p.blind_regions))
+        (pick(&regions.free), pick(&regions.blind))
     }
 
-    /// The parameters' own check, which covers every free and blind region
-    /// (finite, non-negative size).
-    fn check_params(&self, p: &GroundMapParams) -> Result<(), MapError> {
-        p.validate()
-            .map_err(|e| MapError::InvalidParameter(e.to_string()))
-    }
-
-    /// Cell counts of the 2D grid over the map's xy extent at cell `cell`.
-    fn plane_dims(&self, cell: f64) -> Result<(usize, usize), MapError> {
-        let e = self.grid_bounds().extent();
-        let w = (e.x / cell - 1e-9).ceil().max(1.0);
-        let h = (e.y / cell - 1e-9).ceil().max(1.0);
-        if w * h > MAX_CELLS as f64 {
-            return Err(MapError::Memory(format!(
-                "a ground map of {w} x {h} cells at cell size {cell} m is too large"
-            )));
-        }
-        Ok((w as usize, h as usize))
-    }
-
-    pub(crate) fn ground_maps_impl(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError> {
-        self.check_params(p)?;
-        let (w, h) = self.plane_dims(p.cell)?;
+    pub(crate) fn ground_maps_impl(
+        &self,
+        p: &GroundMapParams,
+        regions: &RobotRegions,
+    ) -> Result<GroundMaps, MapError> {
+        check_inputs(p, regions)?;
+        let (w, h) = plane_dims(&self.grid_bounds(), p.cell)?;
         let o = Point2::new(self.origin.x, self.origin.y);
         let zr = self.closed_range(2, p.z_min, p.z_max);
         let xr = self.cell_ranges(0, o.x, p.cell, w);
         let yrs = self.cell_ranges(1, o.y, p.cell, h);
         let mut flags = vec![0u8; w * h];
         flags.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
-            let (free, blind) = self.regions_meeting(p, &(0..self.dims[0]), &yrs[j], &zr);
+            let (free, blind) = self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &zr);
             for (i, f) in row.iter_mut().enumerate() {
                 *f = self.scan(
                     &xr[i],
@@ -271,15 +255,13 @@ impl TsdfVolume {
         Ok(GroundMaps::from_m2d_mu(m2d, mu, p.dilation))
     }
 
-    pub(crate) fn collision_grid_impl(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError> {
-        self.check_params(p)?;
-        let (w, h) = self.plane_dims(p.cell)?;
-        let nz = ((p.z_max - p.z_min) / p.cell - 1e-9).ceil().max(1.0) as usize;
-        if w * h * nz > MAX_CELLS {
-            return Err(MapError::Memory(format!(
-                "a collision grid of {w} x {h} x {nz} cells is too large"
-            )));
-        }
+    pub(crate) fn collision_grid_impl(
+        &self,
+        p: &GroundMapParams,
+        regions: &RobotRegions,
+    ) -> Result<VoxelGrid, MapError> {
+        check_inputs(p, regions)?;
+        let [w, h, nz] = collision_dims(&self.grid_bounds(), p)?;
         let origin = Point3::new(self.origin.x, self.origin.y, p.z_min);
         let mut grid = VoxelGrid::new(origin, p.cell, [w, h, nz])
             .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
@@ -294,7 +276,7 @@ impl TsdfVolume {
                 let (j, k) = (row % h, row / h);
                 let zc = &zrs[k];
                 let zr = zc.start.max(zall.start)..zc.end.min(zall.end);
-                let (free, blind) = self.regions_meeting(p, &(0..self.dims[0]), &yrs[j], &zr);
+                let (free, blind) = self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &zr);
                 for (i, c) in out.iter_mut().enumerate() {
                     *c = self.scan(&xr[i], &yrs[j], &zr, &free, &blind, 0) != 0;
                 }

@@ -4,11 +4,12 @@
 //! (TSDF) volume that depth frames are fused into, with KinFu semantics
 //! (Section III-D): a voxel holds a TSDF value `f` and a weight `w`; it is
 //! *unknown* when `w = 0`, *occupied* when `w > 0` and `f < 0`, and *empty*
-//! otherwise. [`TsdfVolume`] implements [`nbv_core::VolumeMap`].
+//! otherwise. [`TsdfVolume`] implements [`nbv_core::VolumeMap`] and
+//! [`nbv_core::Fusion`].
 //!
 //! What the crate provides:
 //!
-//! * integration ([`nbv_core::VolumeMap::integrate`], module `integrate`): projective,
+//! * integration ([`nbv_core::Fusion::integrate`], module `integrate`): projective,
 //!   voxel-centric fusion as in KinFu and Open3D, with *full carving*: every
 //!   voxel between the camera and a measured surface becomes empty, not only
 //!   the truncation band, which is what makes unknown space visible to the
@@ -22,7 +23,10 @@
 //!   ([`TsdfVolume::render_depth`]).
 //! * the derived maps of Section III-C and III-E (module `ground`): M2D, MU,
 //!   their frontier (eq. 7), M2D^e, the collision grid M'3D, and the number of
-//!   unknown voxels in a sphere (the Fig. 11 metric).
+//!   unknown voxels in a sphere (the Fig. 11 metric), and the unknown cover
+//!   of the TARGET gain (module `cover`): fast overrides of the provided
+//!   methods of [`nbv_core::VolumeMap`] that read the block summaries first,
+//!   and give what the provided versions ([`nbv_core::derived`]) give.
 //! * meshing by surface nets with an optional crop and a binary PLY writer
 //!   (module `mesh`).
 //! * saving and loading the map ([`TsdfVolume::save`], [`TsdfVolume::load`],

@@ -6,8 +6,8 @@ use crate::config::TsdfConfig;
 use crate::error::TsdfError;
 use nbv_core::nalgebra::{Point3, Vector3};
 use nbv_core::{
-    Aabb, DepthFrame, GroundMapParams, GroundMaps, IntegrationStats, MapError, Ray, RayHit,
-    StopRule, VolumeMap, VoxelGrid, VoxelState,
+    Aabb, DepthFrame, Fusion, GroundMapParams, GroundMaps, IntegrationStats, MapError, Ray, RayHit,
+    RobotRegions, StopRule, VolumeMap, VoxelGrid, VoxelState,
 };
 
 /// Voxels along each edge of a block (8; a block is 8 x 8 x 8 voxels).
@@ -113,7 +113,8 @@ impl Block {
 
 /// A TSDF volume with KinFu semantics over a box: a sparse set of dense
 /// 8 x 8 x 8 voxel blocks (see the crate docs). Implements
-/// [`nbv_core::VolumeMap`].
+/// [`nbv_core::VolumeMap`] (overriding every provided method with a scan
+/// that skips whole blocks) and [`nbv_core::Fusion`].
 #[derive(Clone)]
 pub struct TsdfVolume {
     pub(crate) cfg: TsdfConfig,
@@ -574,6 +575,10 @@ pub(crate) fn summarize(block: &Block, ext: [usize; 3]) -> BlockSummary {
     BlockSummary { flags, sub, cells }
 }
 
+/// The derived maps are overridden with scans that read the block
+/// summaries first; each gives what the provided method of
+/// [`nbv_core::derived`] gives on the same voxels (tested in
+/// `tests/derived.rs`).
 impl VolumeMap for TsdfVolume {
     fn voxel_size(&self) -> f64 {
         self.cfg.voxel_size
@@ -592,20 +597,35 @@ impl VolumeMap for TsdfVolume {
         }
     }
 
-    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError> {
-        self.integrate_frame(frame)
-    }
-
     fn cast(&self, ray: &Ray, max_range: f64, stop: &StopRule<'_>) -> RayHit {
         self.cast_ray(ray, max_range, stop)
     }
 
-    fn ground_maps(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError> {
-        self.ground_maps_impl(p)
+    fn voxel_dims(&self) -> [usize; 3] {
+        self.dims
     }
 
-    fn collision_grid(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError> {
-        self.collision_grid_impl(p)
+    fn voxel_state(&self, v: [usize; 3]) -> VoxelState {
+        if (0..3).any(|a| v[a] >= self.dims[a]) {
+            return VoxelState::Unknown;
+        }
+        self.voxel_in_grid(v[0], v[1], v[2]).state()
+    }
+
+    fn ground_maps(
+        &self,
+        p: &GroundMapParams,
+        regions: &RobotRegions,
+    ) -> Result<GroundMaps, MapError> {
+        self.ground_maps_impl(p, regions)
+    }
+
+    fn collision_grid(
+        &self,
+        p: &GroundMapParams,
+        regions: &RobotRegions,
+    ) -> Result<VoxelGrid, MapError> {
+        self.collision_grid_impl(p, regions)
     }
 
     fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize {
@@ -613,7 +633,12 @@ impl VolumeMap for TsdfVolume {
     }
 
     /// One box per 8^3 block: the bounding box of the block's unknown
-    /// voxels whose centres are inside the sphere, widened by 0.05 voxel.
+    /// voxels whose centres are inside the sphere and that a ray can enter
+    /// (the traversal steps face to face:
+    /// [`nbv_core::derived::RayEntry::FaceNeighbours`]), widened by 0.05
+    /// voxel: the boxes of [`nbv_core::derived::unknown_cover`], also past
+    /// its [`nbv_core::derived::MAX_COVER_VOXELS`] (where that function
+    /// gives up and returns the sphere's cube).
     fn unknown_cover(&self, sphere: &nbv_core::Sphere, out: &mut Vec<nbv_core::Aabb>) {
         self.unknown_cover_impl(sphere, out)
     }
@@ -636,6 +661,12 @@ impl VolumeMap for TsdfVolume {
         max: f64,
     ) -> Option<f64> {
         self.first_stopping_ball_impl(origin, dir, chord, step, max)
+    }
+}
+
+impl Fusion for TsdfVolume {
+    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError> {
+        self.integrate_frame(frame)
     }
 }
 

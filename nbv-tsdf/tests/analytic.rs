@@ -8,7 +8,7 @@ mod common;
 
 use common::{frame, intr, look_at, Shape};
 use nbv_core::nalgebra::{Point3, Vector3};
-use nbv_core::{Aabb, VolumeMap, VoxelState};
+use nbv_core::{Aabb, Fusion, VolumeMap, VoxelState};
 use nbv_tsdf::{TsdfConfig, TsdfVolume};
 
 const VOXEL_SIZES: [f64; 3] = [0.01, 0.02, 0.05];

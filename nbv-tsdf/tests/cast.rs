@@ -6,7 +6,7 @@
 mod common;
 
 use nbv_core::nalgebra::{Point3, Vector3};
-use nbv_core::{Aabb, Ray, RayHit, RayStop, Sphere, StopRule, VolumeMap, VoxelState};
+use nbv_core::{Aabb, Fusion, Ray, RayHit, RayStop, Sphere, StopRule, VolumeMap, VoxelState};
 use nbv_tsdf::{TsdfConfig, TsdfVolume, Voxel};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};

@@ -3,7 +3,7 @@
 //! a typed error naming the file.
 
 use nbv_core::nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
-use nbv_core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, VolumeMap};
+use nbv_core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, Fusion};
 use nbv_tsdf::{TsdfConfig, TsdfError, TsdfVolume, Voxel};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};

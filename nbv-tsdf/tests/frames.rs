@@ -8,7 +8,7 @@ mod common;
 
 use common::{frame, intr, look_at, Shape};
 use nbv_core::nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use nbv_core::{Aabb, DepthImage, GroundMapParams, MapError, VolumeMap, VoxelState};
+use nbv_core::{Aabb, DepthImage, Fusion, GroundMapParams, MapError, VolumeMap, VoxelState};
 use nbv_tsdf::{TsdfConfig, TsdfVolume};
 
 fn scene() -> Vec<Shape> {
@@ -134,8 +134,12 @@ fn one_and_two_threads_give_identical_maps() {
                 z_max: 0.8,
                 ..Default::default()
             };
-            let g = map.ground_maps(&gp).unwrap();
-            let cg = map.collision_grid(&gp).unwrap();
+            let g = map
+                .ground_maps(&gp, &nbv_core::RobotRegions::none())
+                .unwrap();
+            let cg = map
+                .collision_grid(&gp, &nbv_core::RobotRegions::none())
+                .unwrap();
             let mesh = map.mesh(None);
             let img = map.render_depth(&poses()[2], &intr(80, 60));
             let u = map.unknown_in_sphere(Point3::new(1.0, 0.0, 0.2), 0.4);

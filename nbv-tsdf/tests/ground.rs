@@ -8,7 +8,7 @@ mod common;
 
 use common::{frame, intr, look_at, Shape};
 use nbv_core::nalgebra::{Point2, Point3, Vector3};
-use nbv_core::{Aabb, FreeRegion, GroundMapParams, VolumeMap, VoxelState};
+use nbv_core::{Aabb, FreeRegion, Fusion, GroundMapParams, RobotRegions, VolumeMap, VoxelState};
 use nbv_tsdf::{TsdfConfig, TsdfVolume, Voxel};
 
 fn fused() -> TsdfVolume {
@@ -48,9 +48,9 @@ fn fused() -> TsdfVolume {
     map
 }
 
-fn params() -> GroundMapParams {
-    GroundMapParams {
-        free_regions: vec![
+fn regions() -> RobotRegions {
+    RobotRegions {
+        free: vec![
             FreeRegion::Cylinder {
                 center: Point2::new(0.0, 0.0),
                 radius: 0.2,
@@ -64,7 +64,7 @@ fn params() -> GroundMapParams {
         // What the body swept: over the box obstacle (observed, so it still
         // counts) and over unknown space behind it (which does not), and
         // turned so that its axis-aligned bound holds voxels it does not.
-        blind_regions: vec![
+        blind: vec![
             FreeRegion::OrientedBox {
                 center: Point2::new(0.95, -0.35),
                 yaw: 0.6,
@@ -79,7 +79,6 @@ fn params() -> GroundMapParams {
                 z_max: 1.0,
             },
         ],
-        ..GroundMapParams::default()
     }
 }
 
@@ -113,7 +112,7 @@ fn inside(r: &FreeRegion, c: &Point3<f64>) -> bool {
 
 /// Every voxel centre of the grid with its state: free regions count as
 /// empty, unknown voxels of blind regions count as empty.
-fn voxels(map: &TsdfVolume, p: &GroundMapParams) -> Vec<(Point3<f64>, VoxelState)> {
+fn voxels(map: &TsdfVolume, p: &RobotRegions) -> Vec<(Point3<f64>, VoxelState)> {
     let d = map.dims();
     let mut out = Vec::new();
     for k in 0..d[2] {
@@ -121,8 +120,8 @@ fn voxels(map: &TsdfVolume, p: &GroundMapParams) -> Vec<(Point3<f64>, VoxelState
             for i in 0..d[0] {
                 let c = map.voxel_center(i as i64, j as i64, k as i64);
                 let s = map.state(c);
-                let s = if p.free_regions.iter().any(|r| inside(r, &c))
-                    || (s == VoxelState::Unknown && p.blind_regions.iter().any(|r| inside(r, &c)))
+                let s = if p.free.iter().any(|r| inside(r, &c))
+                    || (s == VoxelState::Unknown && p.blind.iter().any(|r| inside(r, &c)))
                 {
                     VoxelState::Empty
                 } else {
@@ -138,12 +137,12 @@ fn voxels(map: &TsdfVolume, p: &GroundMapParams) -> Vec<(Point3<f64>, VoxelState
 #[test]
 fn ground_maps_match_their_definition() {
     let map = fused();
-    let p = params();
-    let g = map.ground_maps(&p).unwrap();
+    let (p, r) = (GroundMapParams::default(), regions());
+    let g = map.ground_maps(&p, &r).unwrap();
     let (w, h) = (g.m2d.width, g.m2d.height);
     let mut unk = vec![false; w * h];
     let mut occ = vec![false; w * h];
-    for (c, s) in voxels(&map, &p) {
+    for (c, s) in voxels(&map, &r) {
         if c.z < p.z_min || c.z > p.z_max {
             continue;
         }
@@ -169,11 +168,11 @@ fn ground_maps_match_their_definition() {
     // the oriented box stays occupied, and unknown cells there became free.
     let (bi, bj) = g.m2d.cell_of(0.95, -0.35).unwrap();
     assert!(occ[bj * w + bi] && *g.m2d.get(bi, bj).unwrap());
-    let bare = GroundMapParams {
-        blind_regions: Vec::new(),
-        ..p.clone()
+    let bare = RobotRegions {
+        blind: Vec::new(),
+        ..r.clone()
     };
-    let g0 = map.ground_maps(&bare).unwrap();
+    let g0 = map.ground_maps(&p, &bare).unwrap();
     let freed = (0..w * h)
         .filter(|&c| g0.m2d.data[c] && !g.m2d.data[c])
         .count();
@@ -183,10 +182,10 @@ fn ground_maps_match_their_definition() {
 #[test]
 fn collision_grid_matches_its_definition() {
     let map = fused();
-    let p = params();
-    let cg = map.collision_grid(&p).unwrap();
+    let (p, r) = (GroundMapParams::default(), regions());
+    let cg = map.collision_grid(&p, &r).unwrap();
     let mut want = vec![false; cg.data.len()];
-    for (c, s) in voxels(&map, &p) {
+    for (c, s) in voxels(&map, &r) {
         if c.z < p.z_min || c.z > p.z_max || s == VoxelState::Empty {
             continue;
         }
@@ -208,7 +207,7 @@ fn unknown_in_sphere_matches_a_count_by_state() {
         ([0.9, -0.35, 0.2], 0.07),
     ] {
         let c = Point3::from(c);
-        let want = voxels(&map, &GroundMapParams::default())
+        let want = voxels(&map, &RobotRegions::none())
             .iter()
             .filter(|(v, s)| *s == VoxelState::Unknown && (v - c).norm_squared() < r * r)
             .count();
@@ -254,7 +253,7 @@ fn unknown_cover_holds_every_unknown_voxel_of_the_sphere() {
                 }
         };
         let (mut unknown, mut sealed) = (Vec::new(), Vec::new());
-        for (v, s) in voxels(&map, &GroundMapParams::default()) {
+        for (v, s) in voxels(&map, &RobotRegions::none()) {
             if s != VoxelState::Unknown || !sphere.contains(&v) {
                 continue;
             }
@@ -353,7 +352,8 @@ fn hand_built_cells() {
     ); // below z_min
     set(&mut map, [0.87, 0.37, 0.9], Voxel::default()); // above z_max
     let mut p = GroundMapParams::default();
-    let g = map.ground_maps(&p).unwrap();
+    let mut r = RobotRegions::none();
+    let g = map.ground_maps(&p, &r).unwrap();
     assert_eq!((g.m2d.width, g.m2d.height), (20, 10));
     assert_eq!(g.m2d.count(), 2);
     assert!(*g.m2d.get(5, 2).unwrap() && !*g.mu.get(5, 2).unwrap());
@@ -361,32 +361,32 @@ fn hand_built_cells() {
     assert_eq!(g.mu.count(), 1);
     assert_eq!(g.frontier, vec![(12, 6)]);
     assert_eq!(g.m2d_e.count(), 26);
-    let cg = map.collision_grid(&p).unwrap();
+    let cg = map.collision_grid(&p, &r).unwrap();
     assert_eq!(cg.count(), 2);
     assert!(cg.occupied(5, 2, 7) && cg.occupied(12, 6, 5));
     // A free region over the occupied voxel removes it from both maps.
-    p.free_regions.push(FreeRegion::Cylinder {
+    r.free.push(FreeRegion::Cylinder {
         center: Point2::new(0.27, 0.12),
         radius: 0.02,
         z_min: 0.4,
         z_max: 0.6,
     });
-    let g = map.ground_maps(&p).unwrap();
+    let g = map.ground_maps(&p, &r).unwrap();
     assert_eq!(g.m2d.count(), 1);
-    assert_eq!(map.collision_grid(&p).unwrap().count(), 1);
+    assert_eq!(map.collision_grid(&p, &r).unwrap().count(), 1);
     // Bad parameters are errors.
     p.z_min = 2.0;
-    assert!(map.ground_maps(&p).is_err());
+    assert!(map.ground_maps(&p, &r).is_err());
     let bad = GroundMapParams {
         cell: 0.0,
         ..Default::default()
     };
-    assert!(map.collision_grid(&bad).is_err());
+    assert!(map.collision_grid(&bad, &r).is_err());
     let tiny = GroundMapParams {
         cell: 1e-7,
         ..Default::default()
     };
-    assert!(map.ground_maps(&tiny).is_err());
+    assert!(map.ground_maps(&tiny, &r).is_err());
 }
 
 /// A free or blind region with a NaN is refused by both derived maps.
@@ -401,18 +401,19 @@ fn non_finite_regions_are_errors() {
         z_max: 1.0,
     };
     for blind in [false, true] {
-        let mut p = GroundMapParams::default();
+        let p = GroundMapParams::default();
+        let mut r = RobotRegions::none();
         if blind {
-            p.blind_regions.push(bad);
+            r.blind.push(bad);
         } else {
-            p.free_regions.push(bad);
+            r.free.push(bad);
         }
         assert!(matches!(
-            map.ground_maps(&p),
+            map.ground_maps(&p, &r),
             Err(MapError::InvalidParameter(_))
         ));
         assert!(matches!(
-            map.collision_grid(&p),
+            map.collision_grid(&p, &r),
             Err(MapError::InvalidParameter(_))
         ));
     }

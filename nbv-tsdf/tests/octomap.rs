@@ -4,7 +4,7 @@
 //! the environment is missing, unless `NBV_REQUIRE_FORMATS=1` (CI).
 
 use nbv_core::nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
-use nbv_core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, VolumeMap, VoxelState};
+use nbv_core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, Fusion, VoxelState};
 use nbv_tsdf::{TsdfConfig, TsdfError, TsdfVolume};
 use std::path::PathBuf;
 use std::process::Command;

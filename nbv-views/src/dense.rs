@@ -1,16 +1,19 @@
 //! [`DenseStateMap`]: a dense grid of voxel states implementing
-//! [`VolumeMap`], for tests, examples and as an exact reference for the
-//! gains (its `cast` is an exact voxel traversal, Amanatides and Woo 1987).
+//! [`VolumeMap`] and [`Fusion`], for tests, examples and as an exact
+//! reference for the gains (its `cast` is an exact voxel traversal,
+//! Amanatides and Woo 1987). Its derived maps (M2D, MU, M2D^e, M'3D, the
+//! unknown count and cover) are the provided ones of [`nbv_core::derived`].
 //!
 //! It is not a TSDF: `integrate` carves the voxels a depth ray crosses as
 //! empty and marks the voxel of the return occupied, nothing more. Use
 //! `nbv_tsdf::TsdfVolume` for reconstruction.
 
 use crate::error::ViewsError;
-use nalgebra::{Point2, Point3, Vector3};
+use nalgebra::{Point3, Vector3};
+use nbv_core::derived::RayEntry;
 use nbv_core::{
-    Aabb, DepthFrame, Grid2D, GroundMapParams, GroundMaps, IntegrationStats, MapError, Ray, RayHit,
-    RayStop, StopRule, VolumeMap, VoxelGrid, VoxelState,
+    Aabb, DepthFrame, Fusion, IntegrationStats, MapError, Ray, RayHit, RayStop, StopRule,
+    VolumeMap, VoxelState,
 };
 
 /// Most voxels a [`DenseStateMap`] may hold (2^31, 2 GiB of states).
@@ -120,21 +123,6 @@ impl DenseStateMap {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
 
-    /// The voxel index ranges (`lo..hi` per axis) of the sphere's bounding
-    /// box, clamped to the grid.
-    fn sphere_range(&self, center: &Point3<f64>, radius: f64) -> ([usize; 3], [usize; 3]) {
-        let lo = |a: usize| {
-            (((center[a] - radius - self.origin[a]) / self.voxel)
-                .floor()
-                .max(0.0)) as usize
-        };
-        let hi = |a: usize| {
-            (((center[a] + radius - self.origin[a]) / self.voxel).ceil())
-                .clamp(0.0, self.dims[a] as f64) as usize
-        };
-        ([lo(0), lo(1), lo(2)], [hi(0), hi(1), hi(2)])
-    }
-
     /// State of voxel `(i, j, k)`; out of bounds is unknown.
     pub fn get(&self, c: [usize; 3]) -> VoxelState {
         if c[0] < self.dims[0] && c[1] < self.dims[1] && c[2] < self.dims[2] {
@@ -197,51 +185,6 @@ impl VolumeMap for DenseStateMap {
     fn state(&self, p: Point3<f64>) -> VoxelState {
         self.voxel_of(&p)
             .map_or(VoxelState::Unknown, |c| self.data[self.idx(c)])
-    }
-
-    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError> {
-        if !nbv_core::geom::isometry_is_finite(&frame.pose) {
-            return Err(MapError::NonFinitePose);
-        }
-        frame.validate()?;
-        let k = &frame.intrinsics;
-        let mut stats = IntegrationStats::default();
-        let o = Point3::from(frame.pose.translation.vector);
-        let step = self.voxel * 0.5;
-        for v in 0..k.height {
-            for u in 0..k.width {
-                let Some(z) = frame.image.get(u, v) else {
-                    continue;
-                };
-                let z = z as f64;
-                if z < k.min_range || z > k.max_range {
-                    continue;
-                }
-                stats.valid_pixels += 1;
-                let r = k.pixel_ray(u, v);
-                let dist = z * r.norm();
-                let dir = frame.pose.rotation * r.normalize();
-                let mut t = 0.0;
-                while t < dist - self.voxel {
-                    if let Some(c) = self.voxel_of(&(o + dir * t)) {
-                        let i = self.idx(c);
-                        if self.data[i] != VoxelState::Empty {
-                            self.data[i] = VoxelState::Empty;
-                            stats.updated_voxels += 1;
-                        }
-                    }
-                    t += step;
-                }
-                if let Some(c) = self.voxel_of(&(o + dir * dist)) {
-                    let i = self.idx(c);
-                    if self.data[i] != VoxelState::Occupied {
-                        self.data[i] = VoxelState::Occupied;
-                        stats.updated_voxels += 1;
-                    }
-                }
-            }
-        }
-        Ok(stats)
     }
 
     fn cast(&self, ray: &Ray, max_range: f64, stop: &StopRule<'_>) -> RayHit {
@@ -331,158 +274,66 @@ impl VolumeMap for DenseStateMap {
         }
     }
 
-    fn ground_maps(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError> {
-        p.validate()
-            .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
-        let e = self.aabb().extent();
-        let w = (e.x / p.cell - 1e-9).ceil().max(1.0) as usize;
-        let h = (e.y / p.cell - 1e-9).ceil().max(1.0) as usize;
-        let origin = Point2::new(self.origin.x, self.origin.y);
-        let mut unknown = Grid2D::filled(origin, p.cell, w, h, false)
-            .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
-        let mut occupied = Grid2D::like(&unknown, false);
-        let [nx, ny, nz] = self.dims;
-        for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..nx {
-                    let s = self.data[(k * ny + j) * nx + i];
-                    if s == VoxelState::Empty {
-                        continue;
-                    }
-                    let c = self.voxel_center(i, j, k);
-                    if c.z < p.z_min
-                        || c.z > p.z_max
-                        || p.counts_as_empty(&c, s == VoxelState::Unknown)
-                    {
-                        continue;
-                    }
-                    let Some((a, b)) = unknown.cell_of(c.x, c.y) else {
-                        continue;
-                    };
-                    let idx = b * w + a;
-                    match s {
-                        VoxelState::Unknown => unknown.data[idx] = true,
-                        _ => occupied.data[idx] = true,
-                    }
-                }
-            }
-        }
-        let mut m2d = Grid2D::like(&unknown, false);
-        let mut mu = Grid2D::like(&unknown, false);
-        for idx in 0..w * h {
-            m2d.data[idx] = unknown.data[idx] || occupied.data[idx];
-            mu.data[idx] = unknown.data[idx] && !occupied.data[idx];
-        }
-        Ok(GroundMaps::from_m2d_mu(m2d, mu, p.dilation))
+    fn voxel_dims(&self) -> [usize; 3] {
+        self.dims
     }
 
-    fn collision_grid(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError> {
-        p.validate()
-            .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
-        let e = self.aabb().extent();
-        let dims = [
-            (e.x / p.cell - 1e-9).ceil().max(1.0) as usize,
-            (e.y / p.cell - 1e-9).ceil().max(1.0) as usize,
-            ((p.z_max - p.z_min) / p.cell - 1e-9).ceil().max(1.0) as usize,
-        ];
-        let mut g = VoxelGrid::new(
-            Point3::new(self.origin.x, self.origin.y, p.z_min),
-            p.cell,
-            dims,
-        )
-        .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
-        let [nx, ny, nz] = self.dims;
-        for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..nx {
-                    let s = self.data[(k * ny + j) * nx + i];
-                    if s == VoxelState::Empty {
-                        continue;
-                    }
-                    let c = self.voxel_center(i, j, k);
-                    if c.z < p.z_min
-                        || c.z > p.z_max
-                        || p.counts_as_empty(&c, s == VoxelState::Unknown)
-                    {
-                        continue;
-                    }
-                    if let Some([a, b, d]) = g.cell_of(&c) {
-                        g.set(a, b, d, true);
-                    }
-                }
-            }
-        }
-        Ok(g)
+    fn voxel_state(&self, v: [usize; 3]) -> VoxelState {
+        self.get(v)
     }
 
-    fn unknown_in_sphere(&self, center: Point3<f64>, radius: f64) -> usize {
-        if radius.is_nan() || radius <= 0.0 || !center.iter().all(|v| v.is_finite()) {
-            return 0;
-        }
-        let (lo, hi) = self.sphere_range(&center, radius);
-        let mut n = 0;
-        for k in lo[2]..hi[2] {
-            for j in lo[1]..hi[1] {
-                for i in lo[0]..hi[0] {
-                    if self.data[self.idx([i, j, k])] == VoxelState::Unknown
-                        && (self.voxel_center(i, j, k) - center).norm_squared() < radius * radius
-                    {
-                        n += 1;
-                    }
-                }
-            }
-        }
-        n
-    }
-
-    /// One tight box per 4^3 chunk of voxels around the chunk's unknown
-    /// voxels inside the sphere, widened by 5 % of a voxel.
+    /// The provided cover, leaving out the unknown voxels no ray can enter:
+    /// `cast` steps from voxel to face-adjacent voxel
+    /// ([`RayEntry::FaceNeighbours`]).
     fn unknown_cover(&self, sphere: &nbv_core::Sphere, out: &mut Vec<Aabb>) {
-        out.clear();
-        let (center, radius) = (sphere.center, sphere.radius);
-        if radius.is_nan() || radius <= 0.0 || !center.iter().all(|v| v.is_finite()) {
-            return;
+        nbv_core::derived::unknown_cover(self, sphere, RayEntry::FaceNeighbours, out)
+    }
+}
+
+impl Fusion for DenseStateMap {
+    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError> {
+        if !nbv_core::geom::isometry_is_finite(&frame.pose) {
+            return Err(MapError::NonFinitePose);
         }
-        const CHUNK: usize = 4;
-        let (lo, hi) = self.sphere_range(&center, radius);
-        let chunks = |a: usize| (lo[a] / CHUNK)..hi[a].div_ceil(CHUNK);
-        for ck in chunks(2) {
-            for cj in chunks(1) {
-                for ci in chunks(0) {
-                    let (mut mn, mut mx) = ([usize::MAX; 3], [0usize; 3]);
-                    let range =
-                        |c: usize, a: usize| (c * CHUNK).max(lo[a])..((c + 1) * CHUNK).min(hi[a]);
-                    for k in range(ck, 2) {
-                        for j in range(cj, 1) {
-                            for i in range(ci, 0) {
-                                if self.data[self.idx([i, j, k])] == VoxelState::Unknown
-                                    && sphere.contains(&self.voxel_center(i, j, k))
-                                {
-                                    for (a, v) in [i, j, k].into_iter().enumerate() {
-                                        mn[a] = mn[a].min(v);
-                                        mx[a] = mx[a].max(v);
-                                    }
-                                }
-                            }
+        frame.validate()?;
+        let k = &frame.intrinsics;
+        let mut stats = IntegrationStats::default();
+        let o = Point3::from(frame.pose.translation.vector);
+        let step = self.voxel * 0.5;
+        for v in 0..k.height {
+            for u in 0..k.width {
+                let Some(z) = frame.image.get(u, v) else {
+                    continue;
+                };
+                let z = z as f64;
+                if z < k.min_range || z > k.max_range {
+                    continue;
+                }
+                stats.valid_pixels += 1;
+                let r = k.pixel_ray(u, v);
+                let dist = z * r.norm();
+                let dir = frame.pose.rotation * r.normalize();
+                let mut t = 0.0;
+                while t < dist - self.voxel {
+                    if let Some(c) = self.voxel_of(&(o + dir * t)) {
+                        let i = self.idx(c);
+                        if self.data[i] != VoxelState::Empty {
+                            self.data[i] = VoxelState::Empty;
+                            stats.updated_voxels += 1;
                         }
                     }
-                    if mn[0] == usize::MAX {
-                        continue;
+                    t += step;
+                }
+                if let Some(c) = self.voxel_of(&(o + dir * dist)) {
+                    let i = self.idx(c);
+                    if self.data[i] != VoxelState::Occupied {
+                        self.data[i] = VoxelState::Occupied;
+                        stats.updated_voxels += 1;
                     }
-                    let corner = |c: [usize; 3], off: f64| {
-                        Point3::new(
-                            self.origin.x + (c[0] as f64 + off) * self.voxel,
-                            self.origin.y + (c[1] as f64 + off) * self.voxel,
-                            self.origin.z + (c[2] as f64 + off) * self.voxel,
-                        )
-                    };
-                    out.push(Aabb {
-                        min: corner(mn, -0.05),
-                        max: corner(mx, 1.05),
-                    });
                 }
             }
         }
+        Ok(stats)
     }
 }
 
@@ -531,10 +382,13 @@ mod tests {
         m.set_point(&Point3::new(0.12, 0.12, 0.5), VoxelState::Occupied);
         m.set_point(&Point3::new(0.62, 0.12, 0.5), VoxelState::Unknown);
         let g = m
-            .ground_maps(&GroundMapParams {
-                dilation: 0,
-                ..Default::default()
-            })
+            .ground_maps(
+                &nbv_core::GroundMapParams {
+                    dilation: 0,
+                    ..Default::default()
+                },
+                &nbv_core::RobotRegions::none(),
+            )
             .unwrap();
         assert!(*g.m2d.at_world(0.12, 0.12).unwrap());
         assert!(!*g.mu.at_world(0.12, 0.12).unwrap());

@@ -17,7 +17,7 @@
 //! ([`nbv_core::PrimitiveView`]: an id and the final camera pose in the feet
 //! frame), never a particular robot, and its gains run on any
 //! [`nbv_core::VolumeMap`]. [`DenseStateMap`] is a small exact
-//! `VolumeMap` for tests and examples.
+//! `VolumeMap` (and [`nbv_core::Fusion`]) for tests and examples.
 //!
 //! ```
 //! use nbv_views::{NbvViewGenerator, RayCastGain, ViewParams};

@@ -295,8 +295,12 @@ fn target_culling_by_the_unknown_cover_changes_no_gain() {
 
 fn eval_all(map: &DenseStateMap, poi: &Sphere, b: Behavior) -> Vec<Vec<f64>> {
     let params = GroundMapParams::default();
-    let ground = map.ground_maps(&params).unwrap();
-    let collision = map.collision_grid(&params).unwrap();
+    let ground = map
+        .ground_maps(&params, &nbv_core::RobotRegions::none())
+        .unwrap();
+    let collision = map
+        .collision_grid(&params, &nbv_core::RobotRegions::none())
+        .unwrap();
     let ctx = PlanningContext {
         map,
         poi,
@@ -304,6 +308,7 @@ fn eval_all(map: &DenseStateMap, poi: &Sphere, b: Behavior) -> Vec<Vec<f64>> {
         ground: &ground,
         collision: &collision,
         ground_params: &params,
+        regions: &nbv_core::RobotRegions::none(),
     };
     let views = candidates();
     let cfg = GainConfig {
@@ -467,13 +472,15 @@ impl VolumeMap for BallWorld {
             VoxelState::Empty
         }
     }
-    fn integrate(
-        &mut self,
-        _: &nbv_core::DepthFrame,
-    ) -> Result<nbv_core::IntegrationStats, nbv_core::MapError> {
-        Err(nbv_core::MapError::InvalidParameter(
-            "analytic world".into(),
-        ))
+    /// The ball's bounding cube grown by a voxel: every unknown point is in
+    /// the ball (the provided cover would read the sphere's 1e-6 m voxels).
+    fn unknown_cover(&self, _sphere: &Sphere, out: &mut Vec<nbv_core::Aabb>) {
+        out.clear();
+        let h = Vector3::repeat(self.0.radius + self.voxel_size());
+        out.push(nbv_core::Aabb {
+            min: self.0.center - h,
+            max: self.0.center + h,
+        });
     }
     fn cast(
         &self,
@@ -503,22 +510,6 @@ impl VolumeMap for BallWorld {
             distance: max_range,
             stop: RayStop::MaxRange,
         }
-    }
-    fn ground_maps(&self, _: &GroundMapParams) -> Result<nbv_core::GroundMaps, nbv_core::MapError> {
-        Err(nbv_core::MapError::InvalidParameter(
-            "analytic world".into(),
-        ))
-    }
-    fn collision_grid(
-        &self,
-        _: &GroundMapParams,
-    ) -> Result<nbv_core::VoxelGrid, nbv_core::MapError> {
-        Err(nbv_core::MapError::InvalidParameter(
-            "analytic world".into(),
-        ))
-    }
-    fn unknown_in_sphere(&self, _: Point3<f64>, _: f64) -> usize {
-        0
     }
 }
 
@@ -661,8 +652,12 @@ fn exploration_counts_only_unknown_space_the_robot_can_reach() {
     };
     let evaluate = |map: &DenseStateMap| {
         let params = GroundMapParams::default();
-        let ground = map.ground_maps(&params).unwrap();
-        let collision = map.collision_grid(&params).unwrap();
+        let ground = map
+            .ground_maps(&params, &nbv_core::RobotRegions::none())
+            .unwrap();
+        let collision = map
+            .collision_grid(&params, &nbv_core::RobotRegions::none())
+            .unwrap();
         let ctx = PlanningContext {
             map,
             poi: &poi,
@@ -670,6 +665,7 @@ fn exploration_counts_only_unknown_space_the_robot_can_reach() {
             ground: &ground,
             collision: &collision,
             ground_params: &params,
+            regions: &nbv_core::RobotRegions::none(),
         };
         let mut g = Vec::new();
         gain.evaluate(
@@ -730,8 +726,12 @@ fn varied_views(poi: &Sphere, n: usize) -> Vec<Candidate> {
 fn target_bounds_are_admissible_and_informative() {
     fn check<M: VolumeMap>(map: &M, poi: &Sphere, what: &str) {
         let params = GroundMapParams::default();
-        let ground = map.ground_maps(&params).unwrap();
-        let collision = map.collision_grid(&params).unwrap();
+        let ground = map
+            .ground_maps(&params, &nbv_core::RobotRegions::none())
+            .unwrap();
+        let collision = map
+            .collision_grid(&params, &nbv_core::RobotRegions::none())
+            .unwrap();
         let ctx = PlanningContext {
             map,
             poi,
@@ -739,6 +739,7 @@ fn target_bounds_are_admissible_and_informative() {
             ground: &ground,
             collision: &collision,
             ground_params: &params,
+            regions: &nbv_core::RobotRegions::none(),
         };
         let cfg = GainConfig {
             width: 64,
@@ -838,8 +839,12 @@ fn exploration_bounds_are_admissible_and_informative() {
             }
         }
         let params = GroundMapParams::default();
-        let ground = tsdf.ground_maps(&params).unwrap();
-        let collision = tsdf.collision_grid(&params).unwrap();
+        let ground = tsdf
+            .ground_maps(&params, &nbv_core::RobotRegions::none())
+            .unwrap();
+        let collision = tsdf
+            .collision_grid(&params, &nbv_core::RobotRegions::none())
+            .unwrap();
         let ctx = PlanningContext {
             map: &tsdf,
             poi: &poi,
@@ -847,6 +852,7 @@ fn exploration_bounds_are_admissible_and_informative() {
             ground: &ground,
             collision: &collision,
             ground_params: &params,
+            regions: &nbv_core::RobotRegions::none(),
         };
         let cfg = GainConfig {
             width: 64,

@@ -26,8 +26,12 @@ fn generates_by_behaviour_and_filters() {
     })
     .unwrap();
     let params = GroundMapParams::default();
-    let ground = map.ground_maps(&params).unwrap();
-    let collision = map.collision_grid(&params).unwrap();
+    let ground = map
+        .ground_maps(&params, &nbv_core::RobotRegions::none())
+        .unwrap();
+    let collision = map
+        .collision_grid(&params, &nbv_core::RobotRegions::none())
+        .unwrap();
     let poi = Sphere {
         center: Point3::new(1.5, 2.0, 0.35),
         radius: 0.4,
@@ -39,6 +43,7 @@ fn generates_by_behaviour_and_filters() {
         ground: &ground,
         collision: &collision,
         ground_params: &params,
+        regions: &nbv_core::RobotRegions::none(),
     };
     let prims = prim_set();
     let generator =

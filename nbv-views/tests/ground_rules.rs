@@ -8,7 +8,7 @@
 #![allow(clippy::unwrap_used)]
 
 use nalgebra::{Point2, Point3, Vector2};
-use nbv_core::{Aabb, FreeRegion, GroundMapParams, VolumeMap, VoxelState};
+use nbv_core::{Aabb, FreeRegion, GroundMapParams, RobotRegions, VolumeMap, VoxelState};
 use nbv_views::DenseStateMap;
 
 /// Occupied posts and a wall, unknown in a band and behind the wall,
@@ -61,14 +61,15 @@ fn dense_and_tsdf_maps_apply_the_same_region_rule() {
         z_min: 0.0,
         z_max: 3.0,
     };
+    let p = GroundMapParams::default();
     let cases = [
-        GroundMapParams::default(),
-        GroundMapParams {
-            free_regions: vec![turned(0.6, 0.45, 0.4)],
-            ..GroundMapParams::default()
+        RobotRegions::none(),
+        RobotRegions {
+            free: vec![turned(0.6, 0.45, 0.4)],
+            blind: Vec::new(),
         },
-        GroundMapParams {
-            blind_regions: vec![
+        RobotRegions {
+            blind: vec![
                 turned(0.6, 0.45, 0.4),
                 turned(1.3, -0.2, -1.0),
                 FreeRegion::Cylinder {
@@ -78,22 +79,24 @@ fn dense_and_tsdf_maps_apply_the_same_region_rule() {
                     z_max: 0.5,
                 },
             ],
-            free_regions: vec![FreeRegion::Box(
+            free: vec![FreeRegion::Box(
                 Aabb::new(Point3::new(0.2, -0.6, 0.0), Point3::new(0.4, -0.4, 0.7)).unwrap(),
             )],
-            ..GroundMapParams::default()
         },
     ];
     let mut counts = Vec::new();
-    for p in &cases {
-        let (a, b) = (dense.ground_maps(p).unwrap(), tsdf.ground_maps(p).unwrap());
-        assert_eq!(a, b, "ground maps differ for {p:?}");
+    for r in &cases {
         let (a, b) = (
-            dense.collision_grid(p).unwrap(),
-            tsdf.collision_grid(p).unwrap(),
+            dense.ground_maps(&p, r).unwrap(),
+            tsdf.ground_maps(&p, r).unwrap(),
         );
-        assert_eq!(a, b, "collision grids differ for {p:?}");
-        counts.push((dense.ground_maps(p).unwrap().m2d.count(), a.count()));
+        assert_eq!(a, b, "ground maps differ for {r:?}");
+        let (a, b) = (
+            dense.collision_grid(&p, r).unwrap(),
+            tsdf.collision_grid(&p, r).unwrap(),
+        );
+        assert_eq!(a, b, "collision grids differ for {r:?}");
+        counts.push((dense.ground_maps(&p, r).unwrap().m2d.count(), a.count()));
     }
     // The regions change the maps: a free region frees the post under it,
     // blind regions free unknown cells but keep the observed posts.
@@ -101,13 +104,13 @@ fn dense_and_tsdf_maps_apply_the_same_region_rule() {
         counts[1].0 < counts[0].0 && counts[2].0 < counts[0].0,
         "{counts:?}"
     );
-    let g = dense.ground_maps(&cases[2]).unwrap();
+    let g = dense.ground_maps(&p, &cases[2]).unwrap();
     assert!(
         *g.m2d.at_world(0.6, 0.5).unwrap(),
         "an observed post under a blind region"
     );
     assert!(*g.m2d.at_world(1.3, -0.2).unwrap());
-    let g1 = dense.ground_maps(&cases[1]).unwrap();
+    let g1 = dense.ground_maps(&p, &cases[1]).unwrap();
     assert!(
         !*g1.m2d.at_world(0.6, 0.5).unwrap(),
         "a post under a free region"

@@ -2,6 +2,7 @@
 
 use crate::error::PlannerError;
 use crate::grid::GroundMapParams;
+use crate::regions::RobotRegions;
 use serde::{Deserialize, Serialize};
 
 /// The paper's gain threshold `g_th` (Table I), in full-resolution (640 x 480) pixel units times m^2.
@@ -49,11 +50,15 @@ pub struct PlannerConfig {
     /// least 1. A candidate below `g_th` ends the checks first, so reaching
     /// the cap is never mistaken for low gain.
     pub max_checks_per_iteration: usize,
-    /// Parameters of M2D, MU, M2D^e and M'3D (Table I defaults). The planner
-    /// adds the executor's body regions to `free_regions` and its swept
-    /// regions (`MotionExecutor::blind_regions`) to `blind_regions` each
-    /// iteration.
+    /// Parameters of M2D, MU, M2D^e and M'3D (Table I defaults).
     pub ground: GroundMapParams,
+    /// Regions known free in every iteration (default none). Each
+    /// iteration the planner builds the derived maps with these plus the
+    /// executor's body regions (`MotionExecutor::body_regions`, added to
+    /// `free`) and swept regions (`MotionExecutor::blind_regions`, added to
+    /// `blind`).
+    #[serde(default)]
+    pub known_free: RobotRegions,
     /// Whether line 12 skips remembered fruitless candidates (default
     /// `true`; see the planner's `memory` module docs: a candidate whose
     /// execution failed, or whose observation revealed less than
@@ -87,6 +92,7 @@ impl Default for PlannerConfig {
             max_consecutive_failures: 3,
             max_checks_per_iteration: usize::MAX,
             ground: GroundMapParams::default(),
+            known_free: RobotRegions::default(),
             avoid_repeats: default_avoid_repeats(),
             repeat_tolerance: default_repeat_tolerance(),
         }
@@ -120,7 +126,10 @@ impl PlannerConfig {
         }
         self.ground
             .validate()
-            .map_err(|e| PlannerError::InvalidConfig(format!("ground map parameters: {e}")))
+            .map_err(|e| PlannerError::InvalidConfig(format!("ground map parameters: {e}")))?;
+        self.known_free
+            .validate()
+            .map_err(|e| PlannerError::InvalidConfig(format!("known_free regions: {e}")))
     }
 }
 
@@ -137,6 +146,7 @@ mod tests {
         assert_eq!(c.max_consecutive_failures, 3);
         assert_eq!(c.max_checks_per_iteration, usize::MAX);
         assert_eq!(c.ground, GroundMapParams::default());
+        assert_eq!(c.known_free, RobotRegions::none());
         assert!(c.avoid_repeats);
         assert_eq!(c.repeat_tolerance, 0.05);
         assert!(c.validate().is_ok());

@@ -91,7 +91,7 @@ pub use state::PlannerState;
 use crate::candidate::Candidate;
 use crate::error::PlannerError;
 use crate::geom::Poi;
-use crate::traits::{GainEvaluator, MotionExecutor, ViewGenerator, VolumeMap};
+use crate::traits::{Fusion, GainEvaluator, MotionExecutor, ViewGenerator};
 use std::time::Instant;
 
 /// Drives Algorithm 1 over a map `M`, a view generator `G`, a gain
@@ -109,7 +109,7 @@ pub struct Planner<M, G, E, X> {
 
 impl<M, G, E, X> Planner<M, G, E, X>
 where
-    M: VolumeMap,
+    M: Fusion,
     G: ViewGenerator<M>,
     E: GainEvaluator<M>,
     X: MotionExecutor<M>,

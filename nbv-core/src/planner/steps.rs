@@ -29,8 +29,9 @@ use crate::candidate::{Behavior, Candidate};
 use crate::error::{ExecError, LocalizationError, PlannerError};
 use crate::geom::{FeetPose, Poi};
 use crate::grid::{GroundMapParams, GroundMaps, VoxelGrid};
+use crate::regions::RobotRegions;
 use crate::traits::{
-    GainEvaluator, MotionExecutor, PlanOutcome, PlanningContext, ViewGenerator, VolumeMap,
+    Fusion, GainEvaluator, MotionExecutor, PlanOutcome, PlanningContext, ViewGenerator,
 };
 use std::time::Instant;
 
@@ -41,7 +42,7 @@ struct FrameSink<'a, M> {
     rejected: usize,
 }
 
-impl<M: VolumeMap> FrameSink<'_, M> {
+impl<M: Fusion> FrameSink<'_, M> {
     fn push(&mut self, frame: DepthFrame) {
         match self.map.integrate(&frame) {
             Ok(_) => self.fused += 1,
@@ -87,8 +88,10 @@ fn check_candidates(candidates: &[Candidate]) -> Result<(), PlannerError> {
 struct IterationMaps {
     /// The feet pose the iteration plans from.
     feet: FeetPose,
-    /// The ground-map parameters with the executor's regions added.
+    /// The ground-map parameters the maps were built with.
     params: GroundMapParams,
+    /// The configured regions with the executor's regions added.
+    regions: RobotRegions,
     /// M2D, MU, M2D^e and the frontier.
     ground: GroundMaps,
     /// M'3D.
@@ -105,6 +108,7 @@ impl IterationMaps {
             ground: &self.ground,
             collision: &self.collision,
             ground_params: &self.params,
+            regions: &self.regions,
         }
     }
 }
@@ -154,7 +158,7 @@ fn remember_if_fruitless(
 
 impl<M, G, E, X> Planner<M, G, E, X>
 where
-    M: VolumeMap,
+    M: Fusion,
     G: ViewGenerator<M>,
     E: GainEvaluator<M>,
     X: MotionExecutor<M>,
@@ -275,13 +279,14 @@ where
         observer: &mut dyn PlannerObserver,
     ) -> Result<Iteration, PlannerError> {
         let t = Instant::now();
-        let mut params = self.config.ground.clone();
-        params.free_regions.extend(self.executor.body_regions());
-        params.blind_regions.extend(self.executor.blind_regions());
-        if let Some(r) = params
-            .free_regions
+        let params = self.config.ground.clone();
+        let mut regions = self.config.known_free.clone();
+        regions.free.extend(self.executor.body_regions());
+        regions.blind.extend(self.executor.blind_regions());
+        if let Some(r) = regions
+            .free
             .iter()
-            .chain(&params.blind_regions)
+            .chain(&regions.blind)
             .find(|r| !r.is_valid())
         {
             return Err(PlannerError::Executor {
@@ -291,8 +296,8 @@ where
                 )),
             });
         }
-        let ground = self.map.ground_maps(&params)?;
-        let collision = self.map.collision_grid(&params)?;
+        let ground = self.map.ground_maps(&params, &regions)?;
+        let collision = self.map.collision_grid(&params, &regions)?;
         let durations_s = StepDurations {
             generate_2d_map: secs(t),
             ..StepDurations::default()
@@ -306,6 +311,7 @@ where
             maps: IterationMaps {
                 feet,
                 params,
+                regions,
                 ground,
                 collision,
             },

@@ -10,14 +10,15 @@
 use nbv_core::nalgebra::{Isometry3, Point2, Point3, Translation3, UnitQuaternion};
 use nbv_core::{
     Aabb, Behavior, CameraIntrinsics, Candidate, DepthFrame, DepthImage, Event, ExecError,
-    ExecutionReport, FeetPose, FreeRegion, GainEvaluator, Grid2D, GroundMapParams, GroundMaps,
-    IntegrationStats, MapError, MotionExecutor, PlanAttempt, PlanOutcome, Planner, PlannerConfig,
-    PlannerObserver, PlanningContext, Poi, PrimitiveId, Ray, RayHit, RayStop, StopRule,
-    ViewGenerator, VolumeMap, VoxelGrid, VoxelState,
+    ExecutionReport, FeetPose, FreeRegion, Fusion, GainEvaluator, Grid2D, GroundMapParams,
+    GroundMaps, IntegrationStats, MapError, MotionExecutor, PlanAttempt, PlanOutcome, Planner,
+    PlannerConfig, PlannerObserver, PlanningContext, Poi, PrimitiveId, Ray, RayHit, RayStop,
+    RobotRegions, StopRule, ViewGenerator, VolumeMap, VoxelGrid, VoxelState,
 };
 use std::cell::{Cell, RefCell};
 use std::collections::{HashMap, VecDeque};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// Robot times the fake executor reports, seconds.
 pub const SCAN_S: f64 = 4.0;
@@ -94,6 +95,8 @@ pub struct FakeMap {
     /// Stamps of the fused frames, in order.
     pub fused_stamps: Vec<f64>,
     ground_calls: AtomicUsize,
+    /// The robot regions of every `ground_maps` call, in order.
+    pub regions_seen: Mutex<Vec<RobotRegions>>,
 }
 
 impl Default for FakeMap {
@@ -107,6 +110,7 @@ impl Default for FakeMap {
             rejected: 0,
             fused_stamps: Vec::new(),
             ground_calls: AtomicUsize::new(0),
+            regions_seen: Mutex::new(Vec::new()),
         }
     }
 }
@@ -133,29 +137,21 @@ impl VolumeMap for FakeMap {
     fn state(&self, _p: Point3<f64>) -> VoxelState {
         VoxelState::Unknown
     }
-    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError> {
-        if !nbv_core::geom::isometry_is_finite(&frame.pose) {
-            self.rejected += 1;
-            return Err(MapError::NonFinitePose);
-        }
-        if let Err(e) = frame.validate() {
-            self.rejected += 1;
-            return Err(MapError::InvalidFrame(e));
-        }
-        self.fused += 1;
-        self.fused_stamps.push(frame.stamp);
-        Ok(IntegrationStats {
-            valid_pixels: 4,
-            updated_voxels: 4,
-        })
-    }
     fn cast(&self, _ray: &Ray, max_range: f64, _stop: &StopRule<'_>) -> RayHit {
         RayHit {
             distance: max_range,
             stop: RayStop::MaxRange,
         }
     }
-    fn ground_maps(&self, p: &GroundMapParams) -> Result<GroundMaps, MapError> {
+    fn ground_maps(
+        &self,
+        p: &GroundMapParams,
+        regions: &RobotRegions,
+    ) -> Result<GroundMaps, MapError> {
+        self.regions_seen
+            .lock()
+            .expect("not poisoned")
+            .push(regions.clone());
         let n = self.ground_calls.fetch_add(1, Ordering::Relaxed);
         if self.ground_fail_at == Some(n) {
             return Err(MapError::InvalidParameter(format!(
@@ -177,12 +173,35 @@ impl VolumeMap for FakeMap {
             frontier: vec![(0, 0); frontier],
         })
     }
-    fn collision_grid(&self, p: &GroundMapParams) -> Result<VoxelGrid, MapError> {
+    fn collision_grid(
+        &self,
+        p: &GroundMapParams,
+        _regions: &RobotRegions,
+    ) -> Result<VoxelGrid, MapError> {
         VoxelGrid::new(Point3::new(-5.0, -5.0, p.z_min), p.cell, [2, 2, 2])
             .map_err(MapError::InvalidFrame)
     }
     fn unknown_in_sphere(&self, _center: Point3<f64>, _radius: f64) -> usize {
         self.unknown_now()
+    }
+}
+
+impl Fusion for FakeMap {
+    fn integrate(&mut self, frame: &DepthFrame) -> Result<IntegrationStats, MapError> {
+        if !nbv_core::geom::isometry_is_finite(&frame.pose) {
+            self.rejected += 1;
+            return Err(MapError::NonFinitePose);
+        }
+        if let Err(e) = frame.validate() {
+            self.rejected += 1;
+            return Err(MapError::InvalidFrame(e));
+        }
+        self.fused += 1;
+        self.fused_stamps.push(frame.stamp);
+        Ok(IntegrationStats {
+            valid_pixels: 4,
+            updated_voxels: 4,
+        })
     }
 }
 
@@ -199,7 +218,7 @@ pub struct FakeGen {
     pub poison_filter_at: Option<usize>,
     /// Behaviour and feet pose of every `generate` call.
     pub calls: RefCell<Vec<(Behavior, FeetPose)>>,
-    /// Body regions seen in the context's ground params, per call.
+    /// Free regions seen in the context's robot regions, per call.
     pub free_regions_seen: RefCell<Vec<usize>>,
     filter_calls: Cell<usize>,
 }
@@ -226,7 +245,7 @@ impl<M: VolumeMap> ViewGenerator<M> for FakeGen {
         self.calls.borrow_mut().push((behavior, ctx.feet));
         self.free_regions_seen
             .borrow_mut()
-            .push(ctx.ground_params.free_regions.len());
+            .push(ctx.regions.free.len());
         if let Some(b) = self.batches.get(n) {
             out.extend_from_slice(b);
         }
@@ -347,6 +366,8 @@ pub struct FakeExec {
     /// Override of what `feet_pose` returns (e.g. NaN).
     pub feet_override: Option<FeetPose>,
     pub body: Vec<FreeRegion>,
+    /// What `blind_regions` returns.
+    pub blind: Vec<FreeRegion>,
     /// Override of the robot times.
     pub walk_s: f64,
     pub collision_s: f64,
@@ -372,6 +393,7 @@ impl Default for FakeExec {
             feet_fail_at: None,
             feet_override: None,
             body: Vec::new(),
+            blind: Vec::new(),
             walk_s: WALK_S,
             collision_s: COLLISION_S,
             observe_s: None,
@@ -494,6 +516,9 @@ impl<M: VolumeMap> MotionExecutor<M> for FakeExec {
 
     fn body_regions(&self) -> Vec<FreeRegion> {
         self.body.clone()
+    }
+    fn blind_regions(&self) -> Vec<FreeRegion> {
+        self.blind.clone()
     }
 }
 

@@ -4,7 +4,7 @@
 
 use crate::{TsdfConfig, TsdfVolume};
 use nbv_core::nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
-use nbv_core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, VolumeMap};
+use nbv_core::{Aabb, CameraIntrinsics, DepthFrame, DepthImage, Fusion};
 
 /// z-depth of a room corner (floor z = 0, walls x = 2.5 and y = 1.5)
 /// and a box, from `pose`, with a hole of no-return pixels.
