@@ -81,11 +81,18 @@ impl<M: VolumeMap> GainEvaluator<M> for Eval {
         &self,
         _ctx: &PlanningContext<'_, M>,
         _b: Behavior,
-        _views: &[Candidate],
+        views: &[Candidate],
         gains: &mut Vec<f64>,
     ) {
         gains.clear();
-        gains.extend_from_slice(&self.0);
+        if views.len() == self.0.len() {
+            gains.extend_from_slice(&self.0);
+        } else {
+            // The planner re-scores the chosen view after its observation:
+            // it revealed everything (0), so nothing is remembered as
+            // fruitless and every iteration runs the same loop.
+            gains.resize(views.len(), 0.0);
+        }
     }
 }
 
