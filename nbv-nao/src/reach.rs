@@ -220,12 +220,35 @@ impl NaoReachability {
         Ok(best)
     }
 
+    /// The walking posture at the candidate's feet `p_i`
+    /// ([`WalkClearance::check_pose`] against `ctx.collision`), tested
+    /// before the footstep search when the whole-body check is on and the
+    /// walk is not empty (the feet are not already within the goal
+    /// tolerances of `p_i`). A walk ends with the body standing at `p_i`
+    /// (within the 2 cm / 0.1 rad goal tolerance), so a goal whose own
+    /// walking posture is within the margin is rejected without a search.
+    /// Returns the obstructing link.
+    fn goal_obstruction<M: VolumeMap + ?Sized>(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        c: &Candidate,
+    ) -> Result<Option<String>, NaoError> {
+        match &self.walk_clearance {
+            Some(w) if !self.planner.at_goal(&ctx.feet, &c.feet) => {
+                w.check_pose(&self.model, c.feet, ctx.collision)
+            }
+            _ => Ok(None),
+        }
+    }
+
     /// Algorithm 1 line 20 for one candidate: the collision check of its
     /// primitive at `p_i` against `ctx.collision`, then (only if it passes)
-    /// the footstep plan from `ctx.feet` to `p_i` on `ctx.ground.m2d_e`
+    /// the walking posture at `p_i` ([`WalkClearance::check_pose`]; a walk
+    /// ends with the body there, so a goal whose own posture is within the
+    /// margin is `WalkInfeasible` without a search), the
+    /// footstep plan from `ctx.feet` to `p_i` on `ctx.ground.m2d_e`
     /// ([`Self::plan_walk`]: the footstep planner after its admissible
-    /// bound) and
-    /// the whole-body check of that plan against `ctx.collision`
+    /// bound) and the whole-body check of that plan against `ctx.collision`
     /// ([`Self::walk_clearance`]; a plan that fails it is
     /// `WalkInfeasible`), each timed (the whole-body check counts as
     /// PlanWalkTo). Errors on an id that is not in the library or a
@@ -253,6 +276,18 @@ impl NaoReachability {
             });
         }
         let t1 = Instant::now();
+        if let Some(link) = self.goal_obstruction(ctx, c)? {
+            return Ok(PlanAttempt {
+                outcome: PlanOutcome::WalkInfeasible {
+                    reason: format!(
+                        "whole-body clearance: link {link} within the walking margin of an occupied or unknown cell at the goal feet ({:.3}, {:.3}, {:.3}); no footstep search",
+                        c.feet.x, c.feet.y, c.feet.theta
+                    ),
+                },
+                collision_s,
+                walk_plan_s: t1.elapsed().as_secs_f64(),
+            });
+        }
         let walk = self.plan_walk(&ctx.ground.m2d_e, ctx.feet, c.feet);
         let outcome = match walk {
             Ok(footsteps) => {

@@ -206,15 +206,9 @@ impl WalkClearance {
         plan: &FootstepPlan,
         grid: &VoxelGrid,
     ) -> Result<Option<WalkObstruction>, NaoError> {
-        self.validate()?;
-        let mut collision: CollisionModel = model.collision.clone();
-        collision.margin = self.margin;
-        let postures = self.postures(model);
+        let mut body = WalkingBody::new(self, model)?;
         let (mids, _) = midpoints(model, start, plan, |p| p);
-        let mut ws = KinWorkspace::default();
-        let mut shapes: Vec<PosedShape> = Vec::new();
         let mut poses = Vec::new();
-        let mut config = postures[0].clone();
         for (k, pair) in mids.windows(2).enumerate() {
             interpolate(
                 &pair[0],
@@ -224,25 +218,76 @@ impl WalkClearance {
                 &mut poses,
             );
             for feet in &poses {
-                let w_t_f = feet.to_isometry();
-                for p in &postures {
-                    config.base = w_t_f * p.base;
-                    config.q.clone_from(&p.q);
-                    model.posed_shapes(&config, &mut ws, &mut shapes)?;
-                    let c = collision.check_grid(&shapes, grid);
-                    if c.hit {
-                        let link = c
-                            .link
-                            .and_then(|l| model.robot.link_names().get(l))
-                            .cloned()
-                            .unwrap_or_else(|| "?".into());
-                        return Ok(Some(WalkObstruction {
-                            step: k,
-                            feet: *feet,
-                            link,
-                        }));
-                    }
+                if let Some(link) = body.obstruction(feet, grid)? {
+                    return Ok(Some(WalkObstruction {
+                        step: k,
+                        feet: *feet,
+                        link,
+                    }));
                 }
+            }
+        }
+        Ok(None)
+    }
+
+    /// Tests every walking posture with the feet midpoint at `feet` against
+    /// `grid` (M'3D) with [`Self::margin`], as [`Self::check`] tests each
+    /// pose of a walk. Returns the name of the first link within the margin,
+    /// or `None` when the whole body is clear there.
+    pub fn check_pose(
+        &self,
+        model: &NaoModel,
+        feet: FeetPose,
+        grid: &VoxelGrid,
+    ) -> Result<Option<String>, NaoError> {
+        WalkingBody::new(self, model)?.obstruction(&feet, grid)
+    }
+}
+
+/// The walking postures and the collision model with the walking margin,
+/// prepared once for the poses of one check.
+struct WalkingBody<'a> {
+    model: &'a NaoModel,
+    collision: CollisionModel,
+    postures: Vec<Configuration>,
+    ws: KinWorkspace,
+    shapes: Vec<PosedShape>,
+    config: Configuration,
+}
+
+impl<'a> WalkingBody<'a> {
+    fn new(w: &WalkClearance, model: &'a NaoModel) -> Result<Self, NaoError> {
+        w.validate()?;
+        let mut collision: CollisionModel = model.collision.clone();
+        collision.margin = w.margin;
+        let postures = w.postures(model);
+        let config = postures[0].clone();
+        Ok(Self {
+            model,
+            collision,
+            postures,
+            ws: KinWorkspace::default(),
+            shapes: Vec::new(),
+            config,
+        })
+    }
+
+    /// The first link of a walking posture at `feet` within the margin.
+    fn obstruction(&mut self, feet: &FeetPose, grid: &VoxelGrid) -> Result<Option<String>, NaoError> {
+        let w_t_f = feet.to_isometry();
+        for p in &self.postures {
+            self.config.base = w_t_f * p.base;
+            self.config.q.clone_from(&p.q);
+            self.model
+                .posed_shapes(&self.config, &mut self.ws, &mut self.shapes)?;
+            let c = self.collision.check_grid(&self.shapes, grid);
+            if c.hit {
+                let link = c
+                    .link
+                    .and_then(|l| self.model.robot.link_names().get(l))
+                    .cloned()
+                    .unwrap_or_else(|| "?".into());
+                return Ok(Some(link));
             }
         }
         Ok(None)

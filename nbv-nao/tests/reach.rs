@@ -276,3 +276,166 @@ fn unknown_primitives_and_bad_candidates_are_errors() {
         assert!(v.iter().all(|v| r.library.get(v.id).is_some()));
     }
 }
+
+/// A 4 m x 3 m room: M2D^e free (the soles can go anywhere), M'3D at 2 cm
+/// cells from z = 0.15 m with the boxes `posts` (x0, y0, x1, y1, at arm
+/// height z in [0.2, 0.5]) occupied: obstacles only the arms can meet.
+fn arm_height_posts(posts: &[(f64, f64, f64, f64)]) -> (GroundMaps, VoxelGrid) {
+    let m2d = Grid2D::filled(Point2::origin(), 0.05, 80, 60, false).unwrap();
+    let mut grid = VoxelGrid::new(Point3::new(0.0, 0.0, 0.15), 0.02, [200, 150, 20]).unwrap();
+    for k in 0..20 {
+        for j in 0..150 {
+            for i in 0..200 {
+                let c = grid.cell_center(i, j, k);
+                if c.z >= 0.2
+                    && c.z <= 0.5
+                    && posts
+                        .iter()
+                        .any(|&(x0, y0, x1, y1)| c.x >= x0 && c.x <= x1 && c.y >= y0 && c.y <= y1)
+                {
+                    grid.set(i, j, k, true);
+                }
+            }
+        }
+    }
+    let mu = Grid2D::like(&m2d, false);
+    (GroundMaps::from_m2d_mu(m2d, mu, 2), grid)
+}
+
+/// The motionless view of the standard set (the body stays in the standing
+/// posture).
+fn motionless(r: &NaoReachability) -> PrimitiveId {
+    r.library
+        .standard
+        .iter()
+        .min_by_key(|p| p.len())
+        .unwrap()
+        .id
+}
+
+/// What the reachability gave before the goal's walking posture was tested
+/// first: the footstep plan, then the whole-body check of that plan.
+fn plan_then_check(
+    r: &NaoReachability,
+    ctx: &PlanningContext<'_, NoMap>,
+    goal: FeetPose,
+) -> Result<nbv_kin::footstep::FootstepPlan, String> {
+    let plan = r
+        .plan_walk(&ctx.ground.m2d_e, ctx.feet, goal)
+        .map_err(|e| e.to_string())?;
+    let w = r.walk_clearance.unwrap();
+    match w.check(&r.model, ctx.feet, &plan, ctx.collision).unwrap() {
+        Some(o) => Err(o.to_string()),
+        None => Ok(plan),
+    }
+}
+
+#[test]
+fn a_goal_whose_walking_posture_touches_a_post_is_rejected_without_a_search() {
+    let r = reach();
+    // A post 1 cm beside the goal's left shoulder line: the soles are free
+    // (M2D^e is empty), the swinging left arm is within the margin.
+    let goal = FeetPose::new(2.5, 1.5, 0.0);
+    let w = r.walk_clearance.unwrap();
+    let (ground, grid) = arm_height_posts(&[(2.4, 1.64, 2.6, 1.7)]);
+    let link = w.check_pose(&r.model, goal, &grid).unwrap();
+    assert!(link.is_some(), "the post is within the walking margin");
+    let params = GroundMapParams::default();
+    let poi = Poi {
+        center: Point3::new(3.5, 1.5, 0.5),
+        radius: 0.3,
+    };
+    let ctx = PlanningContext {
+        map: &NoMap,
+        poi: &poi,
+        feet: FeetPose::new(1.0, 1.5, 0.0),
+        ground: &ground,
+        collision: &grid,
+        ground_params: &params,
+    };
+    let id = motionless(r);
+    assert!(!r.check_primitive(id, goal, &grid).unwrap().hit);
+    let a = r.plan(&ctx, &candidate(goal, id)).unwrap();
+    match &a.outcome {
+        PlanOutcome::WalkInfeasible { reason } => {
+            assert!(reason.contains("no footstep search"), "{reason}");
+            assert!(reason.contains(link.as_deref().unwrap()), "{reason}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // The search and the full check agree: a plan exists for the soles,
+    // and the whole body fails along it.
+    let old = plan_then_check(r, &ctx, goal);
+    assert!(
+        old.as_ref()
+            .is_err_and(|e| e.contains("whole-body clearance")),
+        "{old:?}"
+    );
+    // The same goal with the post moved 0.2 m away is feasible.
+    let (ground, grid) = arm_height_posts(&[(2.4, 1.84, 2.6, 1.9)]);
+    let ctx = PlanningContext {
+        ground: &ground,
+        collision: &grid,
+        ..ctx
+    };
+    assert!(matches!(
+        r.plan(&ctx, &candidate(goal, id)).unwrap().outcome,
+        PlanOutcome::Feasible(_)
+    ));
+}
+
+#[test]
+fn accepted_walks_are_the_plans_that_passed_the_full_check_before() {
+    // Goals on a lattice around two posts at arm height: some are clear,
+    // some have a post within the walking margin at the goal, some only
+    // along the way. Wherever the plan-then-check path accepted, the
+    // reachability accepts the very same footsteps; wherever it rejects,
+    // the plan-then-check path rejected too.
+    let r = reach();
+    let (ground, grid) = arm_height_posts(&[(1.9, 0.95, 2.1, 1.05), (2.6, 1.9, 2.7, 2.3)]);
+    let params = GroundMapParams::default();
+    let poi = Poi {
+        center: Point3::new(3.5, 1.5, 0.5),
+        radius: 0.3,
+    };
+    let ctx = PlanningContext {
+        map: &NoMap,
+        poi: &poi,
+        feet: FeetPose::new(1.0, 1.5, 0.0),
+        ground: &ground,
+        collision: &grid,
+        ground_params: &params,
+    };
+    let id = motionless(r);
+    let (mut accepted, mut at_goal, mut along) = (0, 0, 0);
+    for gx in [1.6, 2.0, 2.4, 2.7] {
+        for gy in [0.8, 1.2, 1.5, 2.1] {
+            for th in [0.0, 1.5] {
+                let goal = FeetPose::new(gx, gy, th);
+                if r.check_primitive(id, goal, &grid).unwrap().hit {
+                    continue;
+                }
+                let old = plan_then_check(r, &ctx, goal);
+                let new = r.plan(&ctx, &candidate(goal, id)).unwrap().outcome;
+                match (&old, &new) {
+                    (Ok(p), PlanOutcome::Feasible(q)) => {
+                        assert_eq!(*p, q.footsteps, "goal {goal:?}");
+                        accepted += 1;
+                    }
+                    (Err(_), PlanOutcome::WalkInfeasible { reason }) => {
+                        if reason.contains("no footstep search") {
+                            at_goal += 1;
+                        } else {
+                            assert_eq!(old.as_ref().unwrap_err(), reason);
+                            along += 1;
+                        }
+                    }
+                    _ => panic!("goal {goal:?}: before {old:?}, now {new:?}"),
+                }
+            }
+        }
+    }
+    assert!(accepted >= 4, "accepted {accepted}");
+    assert!(at_goal >= 2, "rejected at the goal {at_goal}");
+    eprintln!("accepted {accepted}, rejected at the goal {at_goal}, along the way {along}");
+}

@@ -136,6 +136,180 @@ impl Dsu {
     }
 }
 
+/// The standable cells of `map` (see the module docs): a cell is
+/// standable when some point of it has the disc inscribed in the sole free
+/// of occupied cells and inside the grid, tested on a lattice of points per
+/// cell with the radius shrunk by the lattice's covering radius (the test
+/// can only err towards "standable").
+fn standable_cells(map: &FootstepMap<'_>, params: &FootstepParams) -> Vec<bool> {
+    let g = map.grid();
+    let (w, h) = (g.width, g.height);
+    let c = g.cell;
+    // Disc inscribed in the sole, and its test lattice.
+    let r_in = 0.5 * params.foot_length.min(params.foot_width);
+    let m = ((c / (SQRT_2 * 0.25 * r_in)).ceil() as usize).clamp(1, 16);
+    let sub = c / m as f64;
+    let delta = sub / SQRT_2;
+    let r = r_in - delta - SLACK;
+    let mut standable = vec![false; w * h];
+    for j in 0..h {
+        for i in 0..w {
+            let k = j * w + i;
+            if g.data[k] {
+                continue;
+            }
+            standable[k] = r <= 0.0 || cell_standable(map, i, j, r, m);
+        }
+    }
+    standable
+}
+
+/// Whether free cell `(i, j)` has a point, on an `m x m` lattice, whose disc
+/// of radius `r > 0` is free of occupied cells and inside the grid.
+fn cell_standable(map: &FootstepMap<'_>, i: usize, j: usize, r: f64, m: usize) -> bool {
+    let g = map.grid();
+    let (w, h) = (g.width, g.height);
+    let c = g.cell;
+    let (x0, y0) = (g.origin.x, g.origin.y);
+    let (x1, y1) = (x0 + w as f64 * c, y0 + h as f64 * c);
+    let sub = c / m as f64;
+    let reach_cells = ((r.max(0.0) / c).ceil() as i64) + 1;
+    let d = map.clearance(i, j);
+    let (cx0, cy0) = (x0 + i as f64 * c, y0 + j as f64 * c);
+    let border = (cx0 - x0)
+        .min(x1 - (cx0 + c))
+        .min(cy0 - y0)
+        .min(y1 - (cy0 + c));
+    if d + SLACK < r {
+        // Every point of the cell is within d of the nearest occupied cell
+        // (d is centre to centre, the largest distance from a point of this
+        // cell to that cell).
+        return false;
+    }
+    if d - SQRT_2 * c >= r && border >= r {
+        return true;
+    }
+    let blocked = |a: i64, b: i64| {
+        a < 0 || b < 0 || a >= w as i64 || b >= h as i64 || g.data[b as usize * w + a as usize]
+    };
+    for sj in 0..m {
+        for si in 0..m {
+            let sx = cx0 + (si as f64 + 0.5) * sub;
+            let sy = cy0 + (sj as f64 + 0.5) * sub;
+            if sx - x0 + SLACK < r || x1 - sx + SLACK < r || sy - y0 + SLACK < r || y1 - sy + SLACK < r
+            {
+                continue;
+            }
+            let mut free = true;
+            'cells: for b in (j as i64 - reach_cells)..=(j as i64 + reach_cells) {
+                for a in (i as i64 - reach_cells)..=(i as i64 + reach_cells) {
+                    if !blocked(a, b) {
+                        continue;
+                    }
+                    let qx0 = x0 + a as f64 * c;
+                    let qy0 = y0 + b as f64 * c;
+                    let dx = (qx0 - sx).max(sx - (qx0 + c)).max(0.0);
+                    let dy = (qy0 - sy).max(sy - (qy0 + c)).max(0.0);
+                    if dx.hypot(dy) + SLACK < r {
+                        free = false;
+                        break 'cells;
+                    }
+                }
+            }
+            if free {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Links standable 8-neighbours (forward neighbours only: each pair once).
+fn link_neighbours(standable: &[bool], w: usize, h: usize, dsu: &mut Dsu) {
+    for j in 0..h {
+        for i in 0..w {
+            let k = j * w + i;
+            if !standable[k] {
+                continue;
+            }
+            // Right, and the three above.
+            if i + 1 < w && standable[k + 1] {
+                dsu.union(k as u32, (k + 1) as u32);
+            }
+            if j + 1 < h {
+                let up = k + w;
+                if standable[up] {
+                    dsu.union(k as u32, up as u32);
+                }
+                if i + 1 < w && standable[up + 1] {
+                    dsu.union(k as u32, (up + 1) as u32);
+                }
+                if i > 0 && standable[up - 1] {
+                    dsu.union(k as u32, (up - 1) as u32);
+                }
+            }
+        }
+    }
+}
+
+/// Links standable cells joined by a short 8-connected path of free cells
+/// that cannot hold a foot (at most one step of `params` apart).
+fn link_gaps(map: &FootstepMap<'_>, params: &FootstepParams, standable: &[bool], dsu: &mut Dsu) {
+    let g = map.grid();
+    let (w, h) = (g.width, g.height);
+    let c = g.cell;
+    let l = &params.limits;
+    let step = l
+        .min
+        .x
+        .abs()
+        .max(l.max.x.abs())
+        .hypot(l.min.y.abs().max(l.max.y.abs()));
+    let max_gap = step + SQRT_2 * c + SLACK;
+    let max_depth = (SQRT_2 * step / c).ceil() as u32 + 2;
+    let free_gap = |k: usize| !g.data[k] && !standable[k];
+    let mut stamp = vec![u32::MAX; w * h];
+    let mut queue: VecDeque<(usize, u32)> = VecDeque::new();
+    let neighbours = |k: usize| {
+        let (i, j) = ((k % w) as i64, (k / w) as i64);
+        (-1i64..=1).flat_map(move |dj| {
+            (-1i64..=1).filter_map(move |di| {
+                let (a, b) = (i + di, j + dj);
+                ((di, dj) != (0, 0) && a >= 0 && b >= 0 && a < w as i64 && b < h as i64)
+                    .then(|| b as usize * w + a as usize)
+            })
+        })
+    };
+    for k in 0..w * h {
+        if !standable[k] || !neighbours(k).any(free_gap) {
+            continue;
+        }
+        let (ci, cj) = ((k % w) as f64, (k / w) as f64);
+        queue.clear();
+        for n in neighbours(k) {
+            if free_gap(n) && stamp[n] != k as u32 {
+                stamp[n] = k as u32;
+                queue.push_back((n, 1));
+            }
+        }
+        while let Some((u, d)) = queue.pop_front() {
+            for n in neighbours(u) {
+                if standable[n] {
+                    if n != k {
+                        let (ni, nj) = ((n % w) as f64, (n / w) as f64);
+                        if (ni - ci).hypot(nj - cj) * c <= max_gap {
+                            dsu.union(k as u32, n as u32);
+                        }
+                    }
+                } else if free_gap(n) && d < max_depth && stamp[n] != k as u32 {
+                    stamp[n] = k as u32;
+                    queue.push_back((n, d + 1));
+                }
+            }
+        }
+    }
+}
+
 impl FootstepReach {
     /// Labels the standable cells of `map` and links them by single steps
     /// of `params` (step limits, foot size, separation and goal tolerance).
@@ -146,168 +320,10 @@ impl FootstepReach {
         params.validate()?;
         let g = map.grid();
         let (w, h) = (g.width, g.height);
-        let c = g.cell;
-        let (x0, y0) = (g.origin.x, g.origin.y);
-        let (x1, y1) = (x0 + w as f64 * c, y0 + h as f64 * c);
-
-        // Disc inscribed in the sole, and its test lattice.
-        let r_in = 0.5 * params.foot_length.min(params.foot_width);
-        let m = ((c / (SQRT_2 * 0.25 * r_in)).ceil() as usize).clamp(1, 16);
-        let sub = c / m as f64;
-        let delta = sub / SQRT_2;
-        let r = r_in - delta - SLACK;
-
-        let mut standable = vec![false; w * h];
-        let reach_cells = ((r.max(0.0) / c).ceil() as i64) + 1;
-        for j in 0..h {
-            for i in 0..w {
-                let k = j * w + i;
-                if g.data[k] {
-                    continue;
-                }
-                standable[k] = if r <= 0.0 {
-                    true
-                } else {
-                    let d = map.clearance(i, j);
-                    let (cx0, cy0) = (x0 + i as f64 * c, y0 + j as f64 * c);
-                    let border = (cx0 - x0)
-                        .min(x1 - (cx0 + c))
-                        .min(cy0 - y0)
-                        .min(y1 - (cy0 + c));
-                    if d + SLACK < r {
-                        // Every point of the cell is within d of the nearest
-                        // occupied cell (d is centre to centre, the largest
-                        // distance from a point of this cell to that cell).
-                        false
-                    } else if d - SQRT_2 * c >= r && border >= r {
-                        true
-                    } else {
-                        let blocked = |a: i64, b: i64| {
-                            a < 0
-                                || b < 0
-                                || a >= w as i64
-                                || b >= h as i64
-                                || g.data[b as usize * w + a as usize]
-                        };
-                        let mut any = false;
-                        'samples: for sj in 0..m {
-                            for si in 0..m {
-                                let sx = cx0 + (si as f64 + 0.5) * sub;
-                                let sy = cy0 + (sj as f64 + 0.5) * sub;
-                                if sx - x0 + SLACK < r
-                                    || x1 - sx + SLACK < r
-                                    || sy - y0 + SLACK < r
-                                    || y1 - sy + SLACK < r
-                                {
-                                    continue;
-                                }
-                                let mut free = true;
-                                'cells: for b in (j as i64 - reach_cells)..=(j as i64 + reach_cells)
-                                {
-                                    for a in (i as i64 - reach_cells)..=(i as i64 + reach_cells) {
-                                        if !blocked(a, b) {
-                                            continue;
-                                        }
-                                        let qx0 = x0 + a as f64 * c;
-                                        let qy0 = y0 + b as f64 * c;
-                                        let dx = (qx0 - sx).max(sx - (qx0 + c)).max(0.0);
-                                        let dy = (qy0 - sy).max(sy - (qy0 + c)).max(0.0);
-                                        if dx.hypot(dy) + SLACK < r {
-                                            free = false;
-                                            break 'cells;
-                                        }
-                                    }
-                                }
-                                if free {
-                                    any = true;
-                                    break 'samples;
-                                }
-                            }
-                        }
-                        any
-                    }
-                };
-            }
-        }
-
-        // Links: standable 8-neighbours, and short paths through free cells
-        // that cannot hold a foot.
+        let standable = standable_cells(map, params);
         let mut dsu = Dsu::new(w * h);
-        let l = &params.limits;
-        let step = l
-            .min
-            .x
-            .abs()
-            .max(l.max.x.abs())
-            .hypot(l.min.y.abs().max(l.max.y.abs()));
-        let max_gap = step + SQRT_2 * c + SLACK;
-        let max_depth = (SQRT_2 * step / c).ceil() as u32 + 2;
-        let free_gap = |k: usize| !g.data[k] && !standable[k];
-        let mut stamp = vec![u32::MAX; w * h];
-        let mut queue: VecDeque<(usize, u32)> = VecDeque::new();
-        let neighbours = |k: usize| {
-            let (i, j) = ((k % w) as i64, (k / w) as i64);
-            (-1i64..=1).flat_map(move |dj| {
-                (-1i64..=1).filter_map(move |di| {
-                    let (a, b) = (i + di, j + dj);
-                    ((di, dj) != (0, 0) && a >= 0 && b >= 0 && a < w as i64 && b < h as i64)
-                        .then(|| b as usize * w + a as usize)
-                })
-            })
-        };
-        for j in 0..h {
-            for i in 0..w {
-                let k = j * w + i;
-                if !standable[k] {
-                    continue;
-                }
-                // Forward neighbours only (each pair once): right, and the
-                // three above.
-                if i + 1 < w && standable[k + 1] {
-                    dsu.union(k as u32, (k + 1) as u32);
-                }
-                if j + 1 < h {
-                    let up = k + w;
-                    if standable[up] {
-                        dsu.union(k as u32, up as u32);
-                    }
-                    if i + 1 < w && standable[up + 1] {
-                        dsu.union(k as u32, (up + 1) as u32);
-                    }
-                    if i > 0 && standable[up - 1] {
-                        dsu.union(k as u32, (up - 1) as u32);
-                    }
-                }
-            }
-        }
-        for k in 0..w * h {
-            if !standable[k] || !neighbours(k).any(free_gap) {
-                continue;
-            }
-            let (ci, cj) = ((k % w) as f64, (k / w) as f64);
-            queue.clear();
-            for n in neighbours(k) {
-                if free_gap(n) && stamp[n] != k as u32 {
-                    stamp[n] = k as u32;
-                    queue.push_back((n, 1));
-                }
-            }
-            while let Some((u, d)) = queue.pop_front() {
-                for n in neighbours(u) {
-                    if standable[n] {
-                        if n != k {
-                            let (ni, nj) = ((n % w) as f64, (n / w) as f64);
-                            if (ni - ci).hypot(nj - cj) * c <= max_gap {
-                                dsu.union(k as u32, n as u32);
-                            }
-                        }
-                    } else if free_gap(n) && d < max_depth && stamp[n] != k as u32 {
-                        stamp[n] = k as u32;
-                        queue.push_back((n, d + 1));
-                    }
-                }
-            }
-        }
+        link_neighbours(&standable, w, h, &mut dsu);
+        link_gaps(map, params, &standable, &mut dsu);
 
         // Dense component labels in cell order.
         let mut labels = vec![NOT_STANDABLE; w * h];
@@ -325,8 +341,8 @@ impl FootstepReach {
             labels[k] = root_label[root];
         }
         Ok(Self {
-            origin: (x0, y0),
-            cell: c,
+            origin: (g.origin.x, g.origin.y),
+            cell: g.cell,
             width: w,
             height: h,
             hash: occupancy_hash(map),

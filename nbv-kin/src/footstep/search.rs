@@ -266,6 +266,16 @@ impl FootstepPlanner {
         map.foot_free(&foot_of(mid, Leg::Left, s)) && map.foot_free(&foot_of(mid, Leg::Right, s))
     }
 
+    /// Whether the feet at midpoint `start` are already within the goal
+    /// tolerances of the feet at `goal` (both feet, position and heading):
+    /// then every plan from `start` to `goal` is the empty plan.
+    pub fn at_goal(&self, start: &FeetPose, goal: &FeetPose) -> bool {
+        let s = self.params.separation;
+        [Leg::Left, Leg::Right]
+            .into_iter()
+            .all(|l| near(&self.params, &foot_of(start, l, s), &foot_of(goal, l, s)))
+    }
+
     /// Plans on a prepared map, reusing `ws`. The map must have been
     /// prepared with the same foot size as `self.params`.
     pub fn plan_on(
@@ -306,53 +316,8 @@ impl FootstepPlanner {
     ) -> Result<FootstepPlan, FootstepError> {
         let t0 = Instant::now();
         let p = &self.params;
-        p.validate()?;
-        for (what, v) in [
-            ("start x", start.x),
-            ("start y", start.y),
-            ("start theta", start.theta),
-            ("goal x", goal.x),
-            ("goal y", goal.y),
-            ("goal theta", goal.theta),
-        ] {
-            if !v.is_finite() {
-                return Err(FootstepError::InvalidPose { what, value: v });
-            }
-        }
-        let grid = map.grid();
-        for (what, q) in [("start", &start), ("goal", &goal)] {
-            if !map.contains(q.x, q.y) {
-                return Err(FootstepError::OutOfMap {
-                    what,
-                    x: q.x,
-                    y: q.y,
-                    x_min: grid.origin.x,
-                    x_max: grid.origin.x + grid.width as f64 * grid.cell,
-                    y_min: grid.origin.y,
-                    y_max: grid.origin.y + grid.height as f64 * grid.cell,
-                });
-            }
-        }
-        let sep = p.separation;
-        let start_feet = [
-            foot_of(&start, Leg::Left, sep),
-            foot_of(&start, Leg::Right, sep),
-        ];
-        let goal_feet = [
-            foot_of(&goal, Leg::Left, sep),
-            foot_of(&goal, Leg::Right, sep),
-        ];
-        if !start_feet.iter().all(|f| map.foot_free(f)) {
-            return Err(FootstepError::StartInCollision);
-        }
-        if !goal_feet.iter().all(|f| map.foot_free(f)) {
-            return Err(FootstepError::GoalInCollision);
-        }
-        let near = |a: &FeetPose, b: &FeetPose| {
-            a.distance(b) <= p.goal_position_tolerance
-                && wrap_angle(a.theta - b.theta).abs() <= p.goal_angle_tolerance
-        };
-        if near(&start_feet[0], &goal_feet[0]) && near(&start_feet[1], &goal_feet[1]) {
+        let (start_feet, goal_feet) = self.query_feet(map, &start, &goal)?;
+        if near(p, &start_feet[0], &goal_feet[0]) && near(p, &start_feet[1], &goal_feet[1]) {
             return Ok(FootstepPlan {
                 steps: Vec::new(),
                 cost: 0.0,
@@ -370,7 +335,119 @@ impl FootstepPlanner {
                 return Err(FootstepError::NotConnected);
             }
         }
+        let q = self.prepare(map, &start_feet, goal_feet, ws)?;
+        let mut s = SearchState {
+            eps: p.initial_weight,
+            iter: 1,
+            expanded: 0,
+            best_goal: None,
+            first_at: None,
+            stop: None,
+        };
+        let mut weight = f64::INFINITY;
+        loop {
+            self.improve_path(&q, ws, &mut s, t0);
+            if s.stop.is_some() || s.best_goal.is_none() {
+                break;
+            }
+            weight = s.eps;
+            if s.eps <= 1.0 {
+                break;
+            }
+            // Next ARA* iteration: OPEN += INCONS, re-keyed with the smaller weight.
+            s.eps = (s.eps - p.weight_decrement).max(1.0);
+            s.iter += 1;
+            let mut items: Vec<u32> = ws.open.drain().map(|o| o.n).collect();
+            items.append(&mut ws.incons);
+            for n in items {
+                let node = &ws.nodes[n as usize];
+                if ws.index.get(&node.key) == Some(&n) {
+                    ws.open.push(Open {
+                        f: node.g + s.eps * node.h,
+                        h: node.h,
+                        n,
+                    });
+                }
+            }
+        }
+        let elapsed_s = t0.elapsed().as_secs_f64();
+        let Some((cost, last)) = s.best_goal else {
+            return Err(if s.stop.is_some() {
+                FootstepError::BudgetExhausted {
+                    expanded: s.expanded,
+                    elapsed_s,
+                }
+            } else {
+                FootstepError::NoPath
+            });
+        };
+        Ok(FootstepPlan {
+            steps: ws.path_to(last),
+            cost,
+            expanded: s.expanded,
+            weight,
+        })
+    }
 
+    /// Validates the parameters and the query and returns the start and
+    /// goal feet (left, right), both free on `map`.
+    fn query_feet(
+        &self,
+        map: &FootstepMap<'_>,
+        start: &FeetPose,
+        goal: &FeetPose,
+    ) -> Result<([FeetPose; 2], [FeetPose; 2]), FootstepError> {
+        self.params.validate()?;
+        for (what, v) in [
+            ("start x", start.x),
+            ("start y", start.y),
+            ("start theta", start.theta),
+            ("goal x", goal.x),
+            ("goal y", goal.y),
+            ("goal theta", goal.theta),
+        ] {
+            if !v.is_finite() {
+                return Err(FootstepError::InvalidPose { what, value: v });
+            }
+        }
+        let grid = map.grid();
+        for (what, q) in [("start", start), ("goal", goal)] {
+            if !map.contains(q.x, q.y) {
+                return Err(FootstepError::OutOfMap {
+                    what,
+                    x: q.x,
+                    y: q.y,
+                    x_min: grid.origin.x,
+                    x_max: grid.origin.x + grid.width as f64 * grid.cell,
+                    y_min: grid.origin.y,
+                    y_max: grid.origin.y + grid.height as f64 * grid.cell,
+                });
+            }
+        }
+        let sep = self.params.separation;
+        let feet = |m: &FeetPose| [foot_of(m, Leg::Left, sep), foot_of(m, Leg::Right, sep)];
+        let (start_feet, goal_feet) = (feet(start), feet(goal));
+        if !start_feet.iter().all(|f| map.foot_free(f)) {
+            return Err(FootstepError::StartInCollision);
+        }
+        if !goal_feet.iter().all(|f| map.foot_free(f)) {
+            return Err(FootstepError::GoalInCollision);
+        }
+        Ok((start_feet, goal_feet))
+    }
+
+    /// The per-query constants, the heuristic grid, the step sets and the
+    /// roots and start states in `ws`. [`FootstepError::NoPath`] when no
+    /// start state is connected to the goal.
+    fn prepare<'m, 'g>(
+        &self,
+        map: &'m FootstepMap<'g>,
+        start_feet: &[FeetPose; 2],
+        goal_feet: [FeetPose; 2],
+        ws: &mut FootstepWorkspace,
+    ) -> Result<Query<'m, 'g>, FootstepError> {
+        let p = &self.params;
+        let grid = map.grid();
         // Heuristic, once per query.
         let mut seeds = [0usize; 2];
         for (s, f) in seeds.iter_mut().zip(&goal_feet) {
@@ -437,161 +514,182 @@ impl FootstepPlanner {
                 any_start = true;
             }
         }
-        if !any_start {
-            return Err(FootstepError::NoPath);
+        if any_start {
+            Ok(q)
+        } else {
+            Err(FootstepError::NoPath)
         }
+    }
 
-        let mut eps = p.initial_weight;
-        let mut iter = 1u32;
-        let mut expanded = 0usize;
-        let mut best_goal: Option<(f64, u32)> = None;
-        let mut first_at: Option<usize> = None;
-        let mut weight = f64::INFINITY;
-        let mut out_of_budget = false;
-        let mut timed_out = false;
-        'outer: loop {
-            // ImprovePath(eps).
-            loop {
-                let g_goal = best_goal.map_or(f64::INFINITY, |b| b.0);
-                let Some(top) = ws.open.peek().copied() else {
-                    break;
-                };
-                if top.f >= g_goal {
-                    break;
-                }
-                if expanded >= p.max_expansions
-                    || first_at.is_some_and(|f| expanded - f >= p.refine_expansions)
-                {
-                    out_of_budget = true;
-                    break 'outer;
-                }
-                if expanded.is_multiple_of(CLOCK_EVERY) && t0.elapsed().as_secs_f64() > p.time_cap {
-                    timed_out = true;
-                    break 'outer;
-                }
-                ws.open.pop();
-                let n = top.n;
-                let node = ws.nodes[n as usize];
-                if ws.index.get(&node.key) != Some(&n) || node.closed == iter {
-                    continue;
-                }
-                ws.nodes[n as usize].closed = iter;
-                expanded += 1;
-                let swing = node.leg.other();
-                let sc = node.pose.theta.sin_cos();
-                let si = leg_ix(swing);
-                let nsteps = ws.steps[si].len();
-                for s in 0..=nsteps {
-                    let (landing, off) = if s < nsteps {
-                        let o = ws.steps[si][s];
-                        (compose_sc(&node.pose, sc, &o), o)
-                    } else {
-                        // Adjustment step towards the swing foot's goal.
-                        let rel = step_offset(&node.pose, &q.goal[si], swing);
-                        let c = p.limits.clip(&rel);
-                        let o = match swing {
-                            Leg::Left => c,
-                            Leg::Right => mirror(&c),
-                        };
-                        (compose_sc(&node.pose, sc, &o), o)
-                    };
-                    let off_l = match swing {
-                        Leg::Left => off,
-                        Leg::Right => mirror(&off),
-                    };
-                    let g_new = node.g + p.step_cost_of(&off_l);
-                    if g_new >= best_goal.map_or(f64::INFINITY, |b| b.0) {
-                        continue;
-                    }
-                    let h = q.h(&landing, &ws.dist);
-                    if !h.is_finite() {
-                        continue;
-                    }
-                    let is_goal =
-                        near(&landing, &q.goal[si]) && near(&node.pose, &q.goal[leg_ix(node.leg)]);
-                    let key = q.key(&landing, swing);
-                    let old = if is_goal {
-                        None
-                    } else {
-                        match ws.index.get(&key) {
-                            Some(&o) if ws.nodes[o as usize].g <= g_new => continue,
-                            Some(&o) => Some(o),
-                            None => None,
-                        }
-                    };
-                    if !map.foot_free(&landing)
-                        || !map.segment_free(node.pose.x, node.pose.y, landing.x, landing.y)
-                    {
-                        continue;
-                    }
-                    let idx = ws.nodes.len() as u32;
-                    let closed = old.map_or(0, |o| ws.nodes[o as usize].closed);
-                    ws.nodes.push(Node {
-                        pose: landing,
-                        leg: swing,
-                        g: g_new,
-                        h,
-                        parent: n,
-                        key,
-                        closed,
-                    });
-                    if is_goal {
-                        best_goal = Some((g_new, idx));
-                        first_at.get_or_insert(expanded);
-                        continue;
-                    }
-                    ws.index.insert(key, idx);
-                    if closed == iter {
-                        ws.incons.push(idx);
-                    } else {
-                        ws.open.push(Open {
-                            f: g_new + eps * h,
-                            h,
-                            n: idx,
-                        });
-                    }
-                }
+    /// ImprovePath(eps) of ARA*: expands the open list until its best `f`
+    /// is no better than the best goal, or the budget ends (`s.stop`).
+    fn improve_path(
+        &self,
+        q: &Query<'_, '_>,
+        ws: &mut FootstepWorkspace,
+        s: &mut SearchState,
+        t0: Instant,
+    ) {
+        let p = &self.params;
+        loop {
+            let g_goal = s.best_goal.map_or(f64::INFINITY, |b| b.0);
+            let Some(top) = ws.open.peek().copied() else {
+                return;
+            };
+            if top.f >= g_goal {
+                return;
             }
-            if best_goal.is_none() {
-                break;
+            if s.expanded >= p.max_expansions
+                || s.first_at.is_some_and(|f| s.expanded - f >= p.refine_expansions)
+            {
+                s.stop = Some(Stop::Budget);
+                return;
             }
-            weight = eps;
-            if eps <= 1.0 {
-                break;
+            if s.expanded.is_multiple_of(CLOCK_EVERY) && t0.elapsed().as_secs_f64() > p.time_cap {
+                s.stop = Some(Stop::Time);
+                return;
             }
-            // Next ARA* iteration: OPEN += INCONS, re-keyed with the smaller weight.
-            eps = (eps - p.weight_decrement).max(1.0);
-            iter += 1;
-            let mut items: Vec<u32> = ws.open.drain().map(|o| o.n).collect();
-            items.append(&mut ws.incons);
-            for n in items {
-                let node = &ws.nodes[n as usize];
-                if ws.index.get(&node.key) == Some(&n) {
-                    ws.open.push(Open {
-                        f: node.g + eps * node.h,
-                        h: node.h,
-                        n,
-                    });
-                }
+            ws.open.pop();
+            let n = top.n;
+            let node = ws.nodes[n as usize];
+            if ws.index.get(&node.key) != Some(&n) || node.closed == s.iter {
+                continue;
             }
+            ws.nodes[n as usize].closed = s.iter;
+            s.expanded += 1;
+            self.expand(q, ws, s, n, &node);
         }
+    }
 
-        let elapsed_s = t0.elapsed().as_secs_f64();
-        let Some((cost, last)) = best_goal else {
-            return Err(if out_of_budget || timed_out {
-                FootstepError::BudgetExhausted {
-                    expanded,
-                    elapsed_s,
-                }
+    /// Generates the successors of node `n` (`node`): the step set of the
+    /// swing leg and the adjustment step towards its goal.
+    fn expand(
+        &self,
+        q: &Query<'_, '_>,
+        ws: &mut FootstepWorkspace,
+        s: &mut SearchState,
+        n: u32,
+        node: &Node,
+    ) {
+        let p = &self.params;
+        let swing = node.leg.other();
+        let sc = node.pose.theta.sin_cos();
+        let si = leg_ix(swing);
+        let nsteps = ws.steps[si].len();
+        for k in 0..=nsteps {
+            let off = if k < nsteps {
+                ws.steps[si][k]
             } else {
-                FootstepError::NoPath
+                // Adjustment step towards the swing foot's goal.
+                let rel = step_offset(&node.pose, &q.goal[si], swing);
+                let c = p.limits.clip(&rel);
+                match swing {
+                    Leg::Left => c,
+                    Leg::Right => mirror(&c),
+                }
+            };
+            let landing = compose_sc(&node.pose, sc, &off);
+            let off_l = match swing {
+                Leg::Left => off,
+                Leg::Right => mirror(&off),
+            };
+            let g_new = node.g + p.step_cost_of(&off_l);
+            if g_new >= s.best_goal.map_or(f64::INFINITY, |b| b.0) {
+                continue;
+            }
+            let h = q.h(&landing, &ws.dist);
+            if !h.is_finite() {
+                continue;
+            }
+            let is_goal =
+                near(p, &landing, &q.goal[si]) && near(p, &node.pose, &q.goal[leg_ix(node.leg)]);
+            let key = q.key(&landing, swing);
+            let old = if is_goal {
+                None
+            } else {
+                match ws.index.get(&key) {
+                    Some(&o) if ws.nodes[o as usize].g <= g_new => continue,
+                    Some(&o) => Some(o),
+                    None => None,
+                }
+            };
+            if !q.map.foot_free(&landing)
+                || !q
+                    .map
+                    .segment_free(node.pose.x, node.pose.y, landing.x, landing.y)
+            {
+                continue;
+            }
+            let idx = ws.nodes.len() as u32;
+            let closed = old.map_or(0, |o| ws.nodes[o as usize].closed);
+            ws.nodes.push(Node {
+                pose: landing,
+                leg: swing,
+                g: g_new,
+                h,
+                parent: n,
+                key,
+                closed,
             });
-        };
+            if is_goal {
+                s.best_goal = Some((g_new, idx));
+                s.first_at.get_or_insert(s.expanded);
+                continue;
+            }
+            ws.index.insert(key, idx);
+            if closed == s.iter {
+                ws.incons.push(idx);
+            } else {
+                ws.open.push(Open {
+                    f: g_new + s.eps * h,
+                    h,
+                    n: idx,
+                });
+            }
+        }
+    }
+}
+
+/// Whether foot pose `a` is within the goal tolerances of `b`.
+#[inline]
+fn near(p: &FootstepParams, a: &FeetPose, b: &FeetPose) -> bool {
+    a.distance(b) <= p.goal_position_tolerance
+        && wrap_angle(a.theta - b.theta).abs() <= p.goal_angle_tolerance
+}
+
+/// Why a search stopped before it proved its result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stop {
+    /// `max_expansions` or `refine_expansions` reached.
+    Budget,
+    /// `time_cap` passed.
+    Time,
+}
+
+/// The mutable state of one ARA* search.
+struct SearchState {
+    /// Current weight of the heuristic.
+    eps: f64,
+    /// ARA* iteration (1-based).
+    iter: u32,
+    /// Expansions so far, over all iterations.
+    expanded: usize,
+    /// Cost and node of the best goal state found.
+    best_goal: Option<(f64, u32)>,
+    /// Expansions when the first goal was found.
+    first_at: Option<usize>,
+    /// Set when the budget stopped the search.
+    stop: Option<Stop>,
+}
+
+impl FootstepWorkspace {
+    /// The steps from the start to node `last` (nodes 0..4 are the roots
+    /// and the start states: not steps).
+    fn path_to(&self, last: u32) -> Vec<Footstep> {
         let mut steps = Vec::new();
         let mut k = last;
-        // Nodes 0..4 are the roots and the start states: not steps.
         while k >= 4 {
-            let node = &ws.nodes[k as usize];
+            let node = &self.nodes[k as usize];
             steps.push(Footstep {
                 leg: node.leg,
                 pose: node.pose,
@@ -599,11 +697,6 @@ impl FootstepPlanner {
             k = node.parent;
         }
         steps.reverse();
-        Ok(FootstepPlan {
-            steps,
-            cost,
-            expanded,
-            weight,
-        })
+        steps
     }
 }
