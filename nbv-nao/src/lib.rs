@@ -52,4 +52,4 @@ pub use reach::{NaoPlan, NaoReachability};
 pub use sim_executor::{SimNaoConfig, SimulatedNao};
 pub use sweep::HeadSweep;
 pub use urdf::{nao_urdf, CameraMount};
-pub use walk::{WalkClearance, WalkObstruction};
+pub use walk::{WalkClearance, WalkObstruction, WalkStepCheck};

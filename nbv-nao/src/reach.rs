@@ -1,8 +1,11 @@
 //! Reachability of a candidate (Algorithm 1, line 20; Section III-E):
 //! CheckMovPrimitiveCollisions (every sample of the candidate's primitive,
-//! with the feet at `p_i`, against M'3D) and then PlanWalkTo (footsteps from
-//! the current feet pose to `p_i` on M2D^e, then the whole body along the
-//! steps against M'3D, [`crate::walk`]). This is the `plan` half of the
+//! with the feet at `p_i`, against M'3D) and then PlanWalkTo: the walking
+//! posture at `p_i`, footsteps from the current feet pose to `p_i` on M2D^e
+//! searched with the whole walking body tested at every step
+//! ([`crate::walk::WalkStepCheck`]), then the whole body along the plan's
+//! steps against M'3D ([`crate::walk::WalkClearance::check`], the last
+//! word). This is the `plan` half of the
 //! NAO's `MotionExecutor`; the execution half belongs to the simulated and
 //! the real robot.
 //!
@@ -14,14 +17,14 @@
 use crate::error::NaoError;
 use crate::library::{PrimitiveLibrary, PrimitiveSet};
 use crate::model::NaoModel;
-use crate::walk::WalkClearance;
+use crate::walk::{WalkClearance, WalkStepCheck};
 use nbv_core::{
     Candidate, ExecError, FeetPose, FreeRegion, Grid2D, PlanAttempt, PlanOutcome, PlanningContext,
     PrimitiveId, PrimitiveView, VolumeMap,
 };
 use nbv_kin::footstep::{
     FootstepError, FootstepMap, FootstepParams, FootstepPlan, FootstepPlanner, FootstepReach,
-    FootstepWorkspace,
+    FootstepWorkspace, StepCheck,
 };
 use nbv_kin::{Configuration, GridContact, KinWorkspace, PosedShape};
 use serde::{Deserialize, Serialize};
@@ -121,6 +124,18 @@ impl NaoReachability {
         start: FeetPose,
         goal: FeetPose,
     ) -> Result<FootstepPlan, FootstepError> {
+        self.plan_walk_with(grid, start, goal, None)
+    }
+
+    /// [`Self::plan_walk`] whose search also applies `check` to its steps
+    /// ([`FootstepPlanner::plan_on_checked`]) when there is one.
+    pub fn plan_walk_with(
+        &self,
+        grid: &Grid2D<bool>,
+        start: FeetPose,
+        goal: FeetPose,
+        check: Option<&mut dyn StepCheck>,
+    ) -> Result<FootstepPlan, FootstepError> {
         let params = &self.planner.params;
         let map = FootstepMap::new(grid, params)?;
         let cached = {
@@ -151,13 +166,16 @@ impl NaoReachability {
                 c
             }
         };
-        self.planner.plan_on_bounded(
-            &map,
-            &cached.reach,
-            start,
-            goal,
-            &mut FootstepWorkspace::default(),
-        )
+        let mut ws = FootstepWorkspace::default();
+        match check {
+            Some(c) => {
+                self.planner
+                    .plan_on_checked(&map, Some(&cached.reach), start, goal, &mut ws, c)
+            }
+            None => self
+                .planner
+                .plan_on_bounded(&map, &cached.reach, start, goal, &mut ws),
+        }
     }
 
     /// The views of one set for the view generator (id, `F_T_C`, duration).
@@ -288,24 +306,44 @@ impl NaoReachability {
                 walk_plan_s: t1.elapsed().as_secs_f64(),
             });
         }
-        let walk = self.plan_walk(&ctx.ground.m2d_e, ctx.feet, c.feet);
-        let outcome = match walk {
-            Ok(footsteps) => {
-                let obstruction = match &self.walk_clearance {
-                    Some(w) => w.check(&self.model, ctx.feet, &footsteps, ctx.collision)?,
-                    None => None,
-                };
-                match obstruction {
-                    Some(o) => PlanOutcome::WalkInfeasible {
-                        reason: o.to_string(),
-                    },
-                    None => PlanOutcome::Feasible(NaoPlan {
-                        footsteps,
-                        primitive: c.primitive,
-                        feet_goal: c.feet,
-                    }),
+        let mut walk = self.plan_walk(&ctx.ground.m2d_e, ctx.feet, c.feet);
+        let mut obstruction = None;
+        if let (Ok(plan), Some(w)) = (&walk, &self.walk_clearance) {
+            obstruction = w.check(&self.model, ctx.feet, plan, ctx.collision)?;
+            if obstruction.is_some() {
+                // The soles' plan hits the body: search again, with the
+                // walking body tested at every step.
+                let mut check = WalkStepCheck::new(w, &self.model, ctx.collision)?;
+                let first = obstruction.take();
+                walk = self.plan_walk_with(&ctx.ground.m2d_e, ctx.feet, c.feet, Some(&mut check));
+                match &walk {
+                    Ok(plan) => obstruction = w.check(&self.model, ctx.feet, plan, ctx.collision)?,
+                    Err(e) => {
+                        return Ok(PlanAttempt {
+                            outcome: PlanOutcome::WalkInfeasible {
+                                reason: format!(
+                                    "{}; searched again with the walking body tested at every step: {e}",
+                                    first.map(|o| o.to_string()).unwrap_or_default()
+                                ),
+                            },
+                            collision_s,
+                            walk_plan_s: t1.elapsed().as_secs_f64(),
+                        })
+                    }
                 }
             }
+        }
+        let outcome = match walk {
+            Ok(footsteps) => match obstruction {
+                Some(o) => PlanOutcome::WalkInfeasible {
+                    reason: o.to_string(),
+                },
+                None => PlanOutcome::Feasible(NaoPlan {
+                    footsteps,
+                    primitive: c.primitive,
+                    feet_goal: c.feet,
+                }),
+            },
             Err(e) => PlanOutcome::WalkInfeasible {
                 reason: e.to_string(),
             },

@@ -11,6 +11,9 @@
 //! [`WalkClearance::arm_swing`], in phase opposition, as the NAO's walk
 //! swings them.
 //!
+//! [`WalkStepCheck`] is the same test as a check of the footstep search's
+//! steps, so that the search finds a plan the whole body can walk.
+//!
 //! The simulated NAO walks the same postures along the same interpolated
 //! poses against the true scene ([`crate::sim_executor`]), so a plan that
 //! passes this check touches nothing unless the map is wrong by more than
@@ -20,7 +23,7 @@ use crate::error::NaoError;
 use crate::model::NaoModel;
 use nalgebra::{Isometry3, Vector3};
 use nbv_core::{FeetPose, VoxelGrid};
-use nbv_kin::footstep::{FootstepPlan, Leg};
+use nbv_kin::footstep::{FootstepPlan, Leg, StepCheck};
 use nbv_kin::{CollisionModel, Configuration, KinWorkspace, PosedShape};
 use serde::{Deserialize, Serialize};
 
@@ -273,7 +276,11 @@ impl<'a> WalkingBody<'a> {
     }
 
     /// The first link of a walking posture at `feet` within the margin.
-    fn obstruction(&mut self, feet: &FeetPose, grid: &VoxelGrid) -> Result<Option<String>, NaoError> {
+    fn obstruction(
+        &mut self,
+        feet: &FeetPose,
+        grid: &VoxelGrid,
+    ) -> Result<Option<String>, NaoError> {
         let w_t_f = feet.to_isometry();
         for p in &self.postures {
             self.config.base = w_t_f * p.base;
@@ -291,6 +298,134 @@ impl<'a> WalkingBody<'a> {
             }
         }
         Ok(None)
+    }
+}
+
+/// The whole-body check of [`WalkClearance`] as a [`StepCheck`] for the
+/// footstep search
+/// ([`FootstepPlanner::plan_on_checked`](nbv_kin::footstep::FootstepPlanner::plan_on_checked)):
+/// every walking posture is tested at the feet midpoint after each step
+/// against M'3D with the margin. The postures' shapes are posed once in the
+/// feet frame and moved rigidly with the feet; a pose whose neighbourhood
+/// (a square of half side the body's horizontal reach plus the margin and a
+/// cell) holds no occupied or unknown column of M'3D is clear without a
+/// shape test. It guides the search (the poses between two midpoints are
+/// not tested, and results are shared between midpoints within 1 cm and
+/// 1/64 turn); [`WalkClearance::check`] of the plan stays the last word.
+pub struct WalkStepCheck<'a> {
+    grid: &'a VoxelGrid,
+    collision: CollisionModel,
+    /// Each posture's shapes with the feet frame at the origin.
+    postures: Vec<Vec<PosedShape>>,
+    shapes: Vec<PosedShape>,
+    /// Half side of the square around a pose that must be free of occupied
+    /// columns for the pose to be clear without a shape test, metres.
+    reach: f64,
+    /// Summed-area table of the columns of `grid` holding an occupied cell,
+    /// `(nx + 1) x (ny + 1)`.
+    columns: Vec<u32>,
+    /// Results per rounded midpoint (see [`StepCheck::step_clear`]).
+    memo: std::collections::HashMap<(i64, i64, i64), bool>,
+}
+
+impl<'a> WalkStepCheck<'a> {
+    /// Prepares the check of `w` for `model` on `grid` (M'3D).
+    pub fn new(w: &WalkClearance, model: &NaoModel, grid: &'a VoxelGrid) -> Result<Self, NaoError> {
+        let mut body = WalkingBody::new(w, model)?;
+        let mut postures = Vec::with_capacity(body.postures.len());
+        let mut reach = 0.0f64;
+        for k in 0..body.postures.len() {
+            let p = &body.postures[k];
+            body.config.base = p.base;
+            body.config.q.clone_from(&p.q);
+            model.posed_shapes(&body.config, &mut body.ws, &mut body.shapes)?;
+            for s in &body.shapes {
+                let b = s.shape.compute_bounding_sphere(&s.pose);
+                reach = reach.max(b.center.x.hypot(b.center.y) + b.radius);
+            }
+            postures.push(body.shapes.clone());
+        }
+        let [nx, ny, nz] = grid.dims;
+        let mut columns = vec![0u32; (nx + 1) * (ny + 1)];
+        let ok = grid.data.len() == nx * ny * nz;
+        for j in 0..ny {
+            for i in 0..nx {
+                let occ = ok && (0..nz).any(|k| grid.data[(k * ny + j) * nx + i]);
+                columns[(j + 1) * (nx + 1) + i + 1] = u32::from(occ)
+                    + columns[j * (nx + 1) + i + 1]
+                    + columns[(j + 1) * (nx + 1) + i]
+                    - columns[j * (nx + 1) + i];
+            }
+        }
+        Ok(Self {
+            grid,
+            reach: reach + w.margin + 2.0 * grid.cell,
+            collision: body.collision,
+            postures,
+            shapes: Vec::new(),
+            columns,
+            memo: std::collections::HashMap::new(),
+        })
+    }
+
+    /// Whether no column of the grid within the square around `feet` holds
+    /// an occupied cell.
+    fn surely_clear(&self, feet: &FeetPose) -> bool {
+        let g = self.grid;
+        let [nx, ny, _] = g.dims;
+        let range = |c: f64, o: f64, n: usize| {
+            let lo = ((c - self.reach - o) / g.cell).floor().max(0.0);
+            let hi = ((c + self.reach - o) / g.cell).floor().min(n as f64 - 1.0);
+            (lo <= hi).then(|| (lo as usize, hi as usize))
+        };
+        let (Some((i0, i1)), Some((j0, j1))) =
+            (range(feet.x, g.origin.x, nx), range(feet.y, g.origin.y, ny))
+        else {
+            return feet.is_finite();
+        };
+        let at = |i: usize, j: usize| self.columns[j * (nx + 1) + i];
+        at(i1 + 1, j1 + 1) + at(i0, j0) == at(i0, j1 + 1) + at(i1 + 1, j0)
+    }
+
+    /// Whether every walking posture at `feet` is clear.
+    fn clear_at(&mut self, feet: &FeetPose) -> bool {
+        if self.surely_clear(feet) {
+            return true;
+        }
+        let w_t_f = feet.to_isometry();
+        for p in &self.postures {
+            self.shapes.clear();
+            self.shapes.extend(p.iter().map(|s| PosedShape {
+                pose: w_t_f * s.pose,
+                ..s.clone()
+            }));
+            if self.collision.check_grid(&self.shapes, self.grid).hit {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+impl StepCheck for WalkStepCheck<'_> {
+    /// The walking postures at the step's end midpoint `to`, the result
+    /// remembered per 1 cm and 1/64 turn of the midpoint (a search expands
+    /// many states whose midpoints fall together): a guide for the search,
+    /// cheaper than the interpolated test of [`WalkClearance::check`], which
+    /// stays the last word.
+    fn step_clear(&mut self, _from: &FeetPose, to: &FeetPose) -> bool {
+        let bin = std::f64::consts::TAU / 64.0;
+        let key = (
+            (to.x / 0.01).round() as i64,
+            (to.y / 0.01).round() as i64,
+            ((to.theta / bin).round() as i64).rem_euclid(64),
+        );
+        if let Some(&c) = self.memo.get(&key) {
+            return c;
+        }
+        let c = self.clear_at(to);
+        self.memo.insert(key, c);
+        c
     }
 }
 

@@ -1,7 +1,10 @@
 //! Reachability (Algorithm 1, line 20): a primitive that sweeps the body
 //! through an occupied cell of M'3D is a `PrimitiveCollision`, a free one
 //! goes on to the footstep planner, a walled-in goal is `WalkInfeasible`,
-//! and an unknown primitive id is an error.
+//! and an unknown primitive id is an error. A goal whose walking posture
+//! touches a post is rejected before any footstep search; the search goes
+//! around a post that only the arms meet; walks the plan-then-check path
+//! accepted are accepted with the same footsteps.
 #![allow(clippy::unwrap_used)]
 
 use nalgebra::{Point2, Point3};
@@ -333,13 +336,21 @@ fn plan_then_check(
 #[test]
 fn a_goal_whose_walking_posture_touches_a_post_is_rejected_without_a_search() {
     let r = reach();
-    // A post 1 cm beside the goal's left shoulder line: the soles are free
-    // (M2D^e is empty), the swinging left arm is within the margin.
+    // A post beside the goal, to its left: the soles are free (M2D^e is
+    // empty); the nearest offset at which the swinging arm is within the
+    // walking margin while the standing robot's primitive is clear.
     let goal = FeetPose::new(2.5, 1.5, 0.0);
     let w = r.walk_clearance.unwrap();
-    let (ground, grid) = arm_height_posts(&[(2.4, 1.64, 2.6, 1.7)]);
-    let link = w.check_pose(&r.model, goal, &grid).unwrap();
-    assert!(link.is_some(), "the post is within the walking margin");
+    let id = motionless(r);
+    let (ground, grid, link, y) = (0..20)
+        .find_map(|k| {
+            let y = 1.6 + 0.01 * f64::from(k);
+            let (ground, grid) = arm_height_posts(&[(2.4, y, 2.6, y + 0.06)]);
+            let link = w.check_pose(&r.model, goal, &grid).unwrap()?;
+            (!r.check_primitive(id, goal, &grid).unwrap().hit).then_some((ground, grid, link, y))
+        })
+        .expect("a post offset between the primitive's and the walk's margins");
+    let link = Some(link);
     let params = GroundMapParams::default();
     let poi = Poi {
         center: Point3::new(3.5, 1.5, 0.5),
@@ -353,8 +364,6 @@ fn a_goal_whose_walking_posture_touches_a_post_is_rejected_without_a_search() {
         collision: &grid,
         ground_params: &params,
     };
-    let id = motionless(r);
-    assert!(!r.check_primitive(id, goal, &grid).unwrap().hit);
     let a = r.plan(&ctx, &candidate(goal, id)).unwrap();
     match &a.outcome {
         PlanOutcome::WalkInfeasible { reason } => {
@@ -372,7 +381,7 @@ fn a_goal_whose_walking_posture_touches_a_post_is_rejected_without_a_search() {
         "{old:?}"
     );
     // The same goal with the post moved 0.2 m away is feasible.
-    let (ground, grid) = arm_height_posts(&[(2.4, 1.84, 2.6, 1.9)]);
+    let (ground, grid) = arm_height_posts(&[(2.4, y + 0.2, 2.6, y + 0.26)]);
     let ctx = PlanningContext {
         ground: &ground,
         collision: &grid,
@@ -389,8 +398,9 @@ fn accepted_walks_are_the_plans_that_passed_the_full_check_before() {
     // Goals on a lattice around two posts at arm height: some are clear,
     // some have a post within the walking margin at the goal, some only
     // along the way. Wherever the plan-then-check path accepted, the
-    // reachability accepts the very same footsteps; wherever it rejects,
-    // the plan-then-check path rejected too.
+    // reachability accepts the very same footsteps; where it rejected, the
+    // reachability rejects too or finds a plan around the post that the
+    // full check accepts; it never rejects a walk the old path accepted.
     let r = reach();
     let (ground, grid) = arm_height_posts(&[(1.9, 0.95, 2.1, 1.05), (2.6, 1.9, 2.7, 2.3)]);
     let params = GroundMapParams::default();
@@ -407,7 +417,7 @@ fn accepted_walks_are_the_plans_that_passed_the_full_check_before() {
         ground_params: &params,
     };
     let id = motionless(r);
-    let (mut accepted, mut at_goal, mut along) = (0, 0, 0);
+    let (mut accepted, mut at_goal, mut around, mut rejected) = (0, 0, 0, 0);
     for gx in [1.6, 2.0, 2.4, 2.7] {
         for gy in [0.8, 1.2, 1.5, 2.1] {
             for th in [0.0, 1.5] {
@@ -426,16 +436,27 @@ fn accepted_walks_are_the_plans_that_passed_the_full_check_before() {
                         if reason.contains("no footstep search") {
                             at_goal += 1;
                         } else {
-                            assert_eq!(old.as_ref().unwrap_err(), reason);
-                            along += 1;
+                            rejected += 1;
                         }
+                    }
+                    (Err(_), PlanOutcome::Feasible(q)) => {
+                        // The search went around what the old plan hit;
+                        // the full check accepts the new plan.
+                        let w = r.walk_clearance.unwrap();
+                        let o = w.check(&r.model, ctx.feet, &q.footsteps, &grid).unwrap();
+                        assert_eq!(o, None, "goal {goal:?}");
+                        around += 1;
                     }
                     _ => panic!("goal {goal:?}: before {old:?}, now {new:?}"),
                 }
             }
         }
     }
+    eprintln!(
+        "accepted as before {accepted}, rejected at the goal {at_goal}, \
+         found around {around}, rejected after a search {rejected}"
+    );
     assert!(accepted >= 4, "accepted {accepted}");
     assert!(at_goal >= 2, "rejected at the goal {at_goal}");
-    eprintln!("accepted {accepted}, rejected at the goal {at_goal}, along the way {along}");
+    assert!(around >= 1, "found around {around}");
 }

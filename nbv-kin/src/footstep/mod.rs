@@ -39,6 +39,7 @@
 //! assert!(plan.steps.len() >= 2);
 //! ```
 
+mod geometry;
 mod heuristic;
 mod map;
 mod params;
@@ -46,9 +47,10 @@ mod reach;
 mod search;
 mod types;
 
+pub use geometry::{foot_of, midpoint, step_offset};
 pub use map::FootstepMap;
 pub use nbv_core::Connectivity;
 pub use params::{nao_step_set, FootstepParams, StepLimits, StepOffset};
 pub use reach::FootstepReach;
-pub use search::{foot_of, step_offset, FootstepPlanner, FootstepWorkspace};
+pub use search::{FootstepPlanner, FootstepWorkspace, StepCheck};
 pub use types::{Footstep, FootstepError, FootstepPlan, Leg};

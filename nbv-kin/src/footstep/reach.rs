@@ -41,9 +41,9 @@
 //! a passage wider than one foot but narrower than two passes the test, and
 //! the search then decides).
 
+use super::geometry::foot_of;
 use super::map::FootstepMap;
 use super::params::FootstepParams;
-use super::search::foot_of;
 use super::types::{FootstepError, Leg};
 use nbv_core::FeetPose;
 use std::collections::VecDeque;
@@ -196,7 +196,10 @@ fn cell_standable(map: &FootstepMap<'_>, i: usize, j: usize, r: f64, m: usize) -
         for si in 0..m {
             let sx = cx0 + (si as f64 + 0.5) * sub;
             let sy = cy0 + (sj as f64 + 0.5) * sub;
-            if sx - x0 + SLACK < r || x1 - sx + SLACK < r || sy - y0 + SLACK < r || y1 - sy + SLACK < r
+            if sx - x0 + SLACK < r
+                || x1 - sx + SLACK < r
+                || sy - y0 + SLACK < r
+                || y1 - sy + SLACK < r
             {
                 continue;
             }

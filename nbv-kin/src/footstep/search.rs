@@ -20,11 +20,21 @@
 //! The goal is reached when both feet are within the tolerance of their goal
 //! poses.
 //!
+//! With a [`StepCheck`] ([`FootstepPlanner::plan_on_checked`]) the search
+//! also tests the step into each state it expands (and into each goal
+//! state) with that check, the feet midpoint moving from the state before
+//! to the state after; a state that fails is not expanded and frees its
+//! lattice cell. The NAO's reachability checks the whole walking body
+//! this way (Section III-E's PlanWalkTo made safe for the body, not only
+//! the soles), so the search finds a plan that the whole-body check
+//! accepts rather than one it rejects.
+//!
 //! Budget: the expansion counts `max_expansions` (first plan) and
 //! `refine_expansions` (refinement) make the result a pure function of the
 //! input; the wall-time cap `time_cap` (none by default) is an opt-in guard
 //! that makes it depend on the machine.
 
+use super::geometry::{compose_sc, foot_of, midpoint, mirror, step_offset};
 use super::heuristic::{dijkstra, Item};
 use super::map::FootstepMap;
 use super::params::{FootstepParams, StepOffset};
@@ -42,81 +52,14 @@ const NO_PARENT: u32 = u32::MAX;
 /// Check the wall clock every this many expansions.
 const CLOCK_EVERY: usize = 256;
 
-/// `b` expressed in the frame of `a`.
-#[inline]
-pub(crate) fn relative(a: &FeetPose, b: &FeetPose) -> StepOffset {
-    let (s, c) = a.theta.sin_cos();
-    let dx = b.x - a.x;
-    let dy = b.y - a.y;
-    StepOffset {
-        x: c * dx + s * dy,
-        y: -s * dx + c * dy,
-        theta: wrap_angle(b.theta - a.theta),
-    }
-}
-
-/// `a` composed with offset `o` (given in `a`'s frame).
-#[inline]
-pub(crate) fn compose(a: &FeetPose, o: &StepOffset) -> FeetPose {
-    let (s, c) = a.theta.sin_cos();
-    FeetPose {
-        x: a.x + c * o.x - s * o.y,
-        y: a.y + s * o.x + c * o.y,
-        theta: wrap_angle(a.theta + o.theta),
-    }
-}
-
-/// [`compose`] with `a.theta.sin_cos()` precomputed, for `a.theta` in
-/// `(-pi, pi]` and `|o.theta| <= pi`.
-#[inline]
-fn compose_sc(a: &FeetPose, (s, c): (f64, f64), o: &StepOffset) -> FeetPose {
-    FeetPose {
-        x: a.x + c * o.x - s * o.y,
-        y: a.y + s * o.x + c * o.y,
-        theta: wrap_small(a.theta + o.theta),
-    }
-}
-
-/// Wraps an angle known to lie in `(-3 pi, 3 pi]` to `(-pi, pi]`.
-#[inline]
-fn wrap_small(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    if a > PI {
-        a - TAU
-    } else if a <= -PI {
-        a + TAU
-    } else {
-        a
-    }
-}
-
-/// Mirror between the left-foot convention and the right foot.
-#[inline]
-fn mirror(o: &StepOffset) -> StepOffset {
-    StepOffset {
-        x: o.x,
-        y: -o.y,
-        theta: -o.theta,
-    }
-}
-
-/// The pose of `leg`'s foot centre when the feet midpoint is at `mid`.
-pub fn foot_of(mid: &FeetPose, leg: Leg, separation: f64) -> FeetPose {
-    compose(
-        mid,
-        &StepOffset::new(0.0, 0.5 * leg.side() * separation, 0.0),
-    )
-}
-
-/// The step from support foot `support` (leg `swing.other()`) to the swing
-/// foot pose `landing`, in the left-foot convention of
-/// [`StepOffset`](super::StepOffset).
-pub fn step_offset(support: &FeetPose, landing: &FeetPose, swing: Leg) -> StepOffset {
-    let r = relative(support, landing);
-    match swing {
-        Leg::Left => r,
-        Leg::Right => mirror(&r),
-    }
+/// A test of more than the soles along a walk (the whole body, say), for
+/// [`FootstepPlanner::plan_on_checked`]: the search expands a state, and
+/// accepts a goal state, only when the step into it passes.
+pub trait StepCheck {
+    /// Whether the body stays clear while the feet midpoint ([`midpoint`]
+    /// of the two feet) moves from `from` to `to`, the midpoints before and
+    /// after one step.
+    fn step_clear(&mut self, from: &FeetPose, to: &FeetPose) -> bool;
 }
 
 /// Multiplicative hasher for the packed lattice keys (deterministic, fast).
@@ -201,6 +144,8 @@ pub struct FootstepPlanner {
 /// Per-query constants of the search.
 struct Query<'m, 'g> {
     map: &'m FootstepMap<'g>,
+    /// The start feet midpoint (where the first step's check starts).
+    start: FeetPose,
     goal: [FeetPose; 2],
     hscale: f64,
     inv_res: f64,
@@ -285,7 +230,7 @@ impl FootstepPlanner {
         goal: FeetPose,
         ws: &mut FootstepWorkspace,
     ) -> Result<FootstepPlan, FootstepError> {
-        self.plan_impl(map, None, start, goal, ws)
+        self.plan_impl(map, None, start, goal, ws, None)
     }
 
     /// [`Self::plan_on`] with the admissible infeasibility test `reach`
@@ -303,7 +248,29 @@ impl FootstepPlanner {
         goal: FeetPose,
         ws: &mut FootstepWorkspace,
     ) -> Result<FootstepPlan, FootstepError> {
-        self.plan_impl(map, Some(reach), start, goal, ws)
+        self.plan_impl(map, Some(reach), start, goal, ws, None)
+    }
+
+    /// [`Self::plan_on_bounded`] (or [`Self::plan_on`] without `reach`)
+    /// that also applies `check` to the steps of the search: a state whose
+    /// step from its predecessor fails the check is not expanded, and a goal
+    /// state whose last step fails it is not a goal (the first step starts
+    /// at `start` itself). Every step of a returned plan has passed `check`;
+    /// a plan around what the check rejects is found when the lattice holds
+    /// one within the budget, and a query the check blocks everywhere ends
+    /// as [`FootstepError::NoPath`] or [`FootstepError::BudgetExhausted`].
+    /// Without rejections by `check` the result is that of
+    /// [`Self::plan_on_bounded`].
+    pub fn plan_on_checked(
+        &self,
+        map: &FootstepMap<'_>,
+        reach: Option<&FootstepReach>,
+        start: FeetPose,
+        goal: FeetPose,
+        ws: &mut FootstepWorkspace,
+        check: &mut dyn StepCheck,
+    ) -> Result<FootstepPlan, FootstepError> {
+        self.plan_impl(map, reach, start, goal, ws, Some(check))
     }
 
     fn plan_impl(
@@ -313,6 +280,7 @@ impl FootstepPlanner {
         start: FeetPose,
         goal: FeetPose,
         ws: &mut FootstepWorkspace,
+        mut check: Option<&mut dyn StepCheck>,
     ) -> Result<FootstepPlan, FootstepError> {
         let t0 = Instant::now();
         let p = &self.params;
@@ -335,7 +303,7 @@ impl FootstepPlanner {
                 return Err(FootstepError::NotConnected);
             }
         }
-        let q = self.prepare(map, &start_feet, goal_feet, ws)?;
+        let q = self.prepare(map, start, &start_feet, goal_feet, ws)?;
         let mut s = SearchState {
             eps: p.initial_weight,
             iter: 1,
@@ -346,7 +314,7 @@ impl FootstepPlanner {
         };
         let mut weight = f64::INFINITY;
         loop {
-            self.improve_path(&q, ws, &mut s, t0);
+            self.improve_path(&q, ws, &mut s, t0, &mut check);
             if s.stop.is_some() || s.best_goal.is_none() {
                 break;
             }
@@ -442,6 +410,7 @@ impl FootstepPlanner {
     fn prepare<'m, 'g>(
         &self,
         map: &'m FootstepMap<'g>,
+        start: FeetPose,
         start_feet: &[FeetPose; 2],
         goal_feet: [FeetPose; 2],
         ws: &mut FootstepWorkspace,
@@ -458,6 +427,7 @@ impl FootstepPlanner {
         dijkstra(grid, &seeds, &mut ws.dist, &mut ws.dheap);
         let q = Query {
             map,
+            start,
             goal: goal_feet,
             hscale: 1.0 + p.step_cost / p.max_advance().max(1e-6),
             inv_res: 1.0 / p.lattice_resolution,
@@ -529,6 +499,7 @@ impl FootstepPlanner {
         ws: &mut FootstepWorkspace,
         s: &mut SearchState,
         t0: Instant,
+        check: &mut Option<&mut dyn StepCheck>,
     ) {
         let p = &self.params;
         loop {
@@ -540,7 +511,8 @@ impl FootstepPlanner {
                 return;
             }
             if s.expanded >= p.max_expansions
-                || s.first_at.is_some_and(|f| s.expanded - f >= p.refine_expansions)
+                || s.first_at
+                    .is_some_and(|f| s.expanded - f >= p.refine_expansions)
             {
                 s.stop = Some(Stop::Budget);
                 return;
@@ -557,7 +529,16 @@ impl FootstepPlanner {
             }
             ws.nodes[n as usize].closed = s.iter;
             s.expanded += 1;
-            self.expand(q, ws, s, n, &node);
+            if let Some(c) = check.as_deref_mut() {
+                // Nodes 0..4 are the roots and the start states.
+                if n >= 4 && !ws.step_clear(q, node.parent, &node.pose, node.leg, c) {
+                    // Free the lattice cell for a state that reaches it
+                    // from elsewhere.
+                    ws.index.remove(&node.key);
+                    continue;
+                }
+            }
+            self.expand(q, ws, s, n, &node, check);
         }
     }
 
@@ -570,6 +551,7 @@ impl FootstepPlanner {
         s: &mut SearchState,
         n: u32,
         node: &Node,
+        check: &mut Option<&mut dyn StepCheck>,
     ) {
         let p = &self.params;
         let swing = node.leg.other();
@@ -632,6 +614,12 @@ impl FootstepPlanner {
                 closed,
             });
             if is_goal {
+                if let Some(c) = check.as_deref_mut() {
+                    if !ws.step_clear(q, n, &landing, swing, c) {
+                        ws.nodes.pop();
+                        continue;
+                    }
+                }
                 s.best_goal = Some((g_new, idx));
                 s.first_at.get_or_insert(s.expanded);
                 continue;
@@ -683,6 +671,39 @@ struct SearchState {
 }
 
 impl FootstepWorkspace {
+    /// The feet midpoint of the state that node `n` stands in (its pose and
+    /// its parent's; the start midpoint for the start states and roots).
+    fn state_midpoint(&self, q: &Query<'_, '_>, n: u32) -> FeetPose {
+        if n < 4 {
+            return q.start;
+        }
+        let node = &self.nodes[n as usize];
+        let other = &self.nodes[node.parent as usize].pose;
+        match node.leg {
+            Leg::Left => midpoint(&node.pose, other),
+            Leg::Right => midpoint(other, &node.pose),
+        }
+    }
+
+    /// `check` of the step that lands `leg`'s foot at `landing` from the
+    /// state of node `from` (whose standing foot is the other leg).
+    fn step_clear(
+        &self,
+        q: &Query<'_, '_>,
+        from: u32,
+        landing: &FeetPose,
+        leg: Leg,
+        check: &mut dyn StepCheck,
+    ) -> bool {
+        let a = self.state_midpoint(q, from);
+        let stand = &self.nodes[from as usize].pose;
+        let b = match leg {
+            Leg::Left => midpoint(landing, stand),
+            Leg::Right => midpoint(stand, landing),
+        };
+        check.step_clear(&a, &b)
+    }
+
     /// The steps from the start to node `last` (nodes 0..4 are the roots
     /// and the start states: not steps).
     fn path_to(&self, last: u32) -> Vec<Footstep> {
