@@ -376,7 +376,7 @@ impl<'a> WalkStepCheck<'a> {
         let range = |c: f64, o: f64, n: usize| {
             let lo = ((c - self.reach - o) / g.cell).floor().max(0.0);
             let hi = ((c + self.reach - o) / g.cell).floor().min(n as f64 - 1.0);
-            (lo <= hi).then(|| (lo as usize, hi as usize))
+            (lo <= hi).then_some((lo as usize, hi as usize))
         };
         let (Some((i0, i1)), Some((j0, j1))) =
             (range(feet.x, g.origin.x, nx), range(feet.y, g.origin.y, ny))
