@@ -1,8 +1,11 @@
 //! Reachability of a candidate (Algorithm 1, line 20; Section III-E):
 //! CheckMovPrimitiveCollisions (every sample of the candidate's primitive,
-//! with the feet at `p_i`, against M'3D) and then PlanWalkTo (footsteps from
-//! the current feet pose to `p_i` on M2D^e, then the whole body along the
-//! steps against M'3D, [`crate::walk`]). This is the `plan` half of the
+//! with the feet at `p_i`, against M'3D) and then PlanWalkTo: the walking
+//! posture at `p_i`, footsteps from the current feet pose to `p_i` on M2D^e
+//! searched with the whole walking body tested at every step
+//! ([`crate::walk::WalkStepCheck`]), then the whole body along the plan's
+//! steps against M'3D ([`crate::walk::WalkClearance::check`], the last
+//! word). This is the `plan` half of the
 //! NAO's `MotionExecutor`; the execution half belongs to the simulated and
 //! the real robot.
 //!
@@ -14,14 +17,14 @@
 use crate::error::NaoError;
 use crate::library::{PrimitiveLibrary, PrimitiveSet};
 use crate::model::NaoModel;
-use crate::walk::WalkClearance;
+use crate::walk::{WalkClearance, WalkStepCheck};
 use nbv_core::{
     Candidate, ExecError, FeetPose, FreeRegion, Grid2D, PlanAttempt, PlanOutcome, PlanningContext,
     PrimitiveId, PrimitiveView, VolumeMap,
 };
 use nbv_kin::footstep::{
     FootstepError, FootstepMap, FootstepParams, FootstepPlan, FootstepPlanner, FootstepReach,
-    FootstepWorkspace,
+    FootstepWorkspace, StepCheck,
 };
 use nbv_kin::{Configuration, GridContact, KinWorkspace, PosedShape};
 use serde::{Deserialize, Serialize};
@@ -121,6 +124,18 @@ impl NaoReachability {
         start: FeetPose,
         goal: FeetPose,
     ) -> Result<FootstepPlan, FootstepError> {
+        self.plan_walk_with(grid, start, goal, None)
+    }
+
+    /// [`Self::plan_walk`] whose search also applies `check` to its steps
+    /// ([`FootstepPlanner::plan_on_checked`]) when there is one.
+    pub fn plan_walk_with(
+        &self,
+        grid: &Grid2D<bool>,
+        start: FeetPose,
+        goal: FeetPose,
+        check: Option<&mut dyn StepCheck>,
+    ) -> Result<FootstepPlan, FootstepError> {
         let params = &self.planner.params;
         let map = FootstepMap::new(grid, params)?;
         let cached = {
@@ -151,13 +166,16 @@ impl NaoReachability {
                 c
             }
         };
-        self.planner.plan_on_bounded(
-            &map,
-            &cached.reach,
-            start,
-            goal,
-            &mut FootstepWorkspace::default(),
-        )
+        let mut ws = FootstepWorkspace::default();
+        match check {
+            Some(c) => {
+                self.planner
+                    .plan_on_checked(&map, Some(&cached.reach), start, goal, &mut ws, c)
+            }
+            None => self
+                .planner
+                .plan_on_bounded(&map, &cached.reach, start, goal, &mut ws),
+        }
     }
 
     /// The views of one set for the view generator (id, `F_T_C`, duration).
@@ -220,12 +238,35 @@ impl NaoReachability {
         Ok(best)
     }
 
+    /// The walking posture at the candidate's feet `p_i`
+    /// ([`WalkClearance::check_pose`] against `ctx.collision`), tested
+    /// before the footstep search when the whole-body check is on and the
+    /// walk is not empty (the feet are not already within the goal
+    /// tolerances of `p_i`). A walk ends with the body standing at `p_i`
+    /// (within the 2 cm / 0.1 rad goal tolerance), so a goal whose own
+    /// walking posture is within the margin is rejected without a search.
+    /// Returns the obstructing link.
+    fn goal_obstruction<M: VolumeMap + ?Sized>(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        c: &Candidate,
+    ) -> Result<Option<String>, NaoError> {
+        match &self.walk_clearance {
+            Some(w) if !self.planner.at_goal(&ctx.feet, &c.feet) => {
+                w.check_pose(&self.model, c.feet, ctx.collision)
+            }
+            _ => Ok(None),
+        }
+    }
+
     /// Algorithm 1 line 20 for one candidate: the collision check of its
     /// primitive at `p_i` against `ctx.collision`, then (only if it passes)
-    /// the footstep plan from `ctx.feet` to `p_i` on `ctx.ground.m2d_e`
+    /// the walking posture at `p_i` ([`WalkClearance::check_pose`]; a walk
+    /// ends with the body there, so a goal whose own posture is within the
+    /// margin is `WalkInfeasible` without a search), the
+    /// footstep plan from `ctx.feet` to `p_i` on `ctx.ground.m2d_e`
     /// ([`Self::plan_walk`]: the footstep planner after its admissible
-    /// bound) and
-    /// the whole-body check of that plan against `ctx.collision`
+    /// bound) and the whole-body check of that plan against `ctx.collision`
     /// ([`Self::walk_clearance`]; a plan that fails it is
     /// `WalkInfeasible`), each timed (the whole-body check counts as
     /// PlanWalkTo). Errors on an id that is not in the library or a
@@ -253,24 +294,56 @@ impl NaoReachability {
             });
         }
         let t1 = Instant::now();
-        let walk = self.plan_walk(&ctx.ground.m2d_e, ctx.feet, c.feet);
-        let outcome = match walk {
-            Ok(footsteps) => {
-                let obstruction = match &self.walk_clearance {
-                    Some(w) => w.check(&self.model, ctx.feet, &footsteps, ctx.collision)?,
-                    None => None,
-                };
-                match obstruction {
-                    Some(o) => PlanOutcome::WalkInfeasible {
-                        reason: o.to_string(),
-                    },
-                    None => PlanOutcome::Feasible(NaoPlan {
-                        footsteps,
-                        primitive: c.primitive,
-                        feet_goal: c.feet,
-                    }),
+        if let Some(link) = self.goal_obstruction(ctx, c)? {
+            return Ok(PlanAttempt {
+                outcome: PlanOutcome::WalkInfeasible {
+                    reason: format!(
+                        "whole-body clearance: link {link} within the walking margin of an occupied or unknown cell at the goal feet ({:.3}, {:.3}, {:.3}); no footstep search",
+                        c.feet.x, c.feet.y, c.feet.theta
+                    ),
+                },
+                collision_s,
+                walk_plan_s: t1.elapsed().as_secs_f64(),
+            });
+        }
+        let mut walk = self.plan_walk(&ctx.ground.m2d_e, ctx.feet, c.feet);
+        let mut obstruction = None;
+        if let (Ok(plan), Some(w)) = (&walk, &self.walk_clearance) {
+            obstruction = w.check(&self.model, ctx.feet, plan, ctx.collision)?;
+            if obstruction.is_some() {
+                // The soles' plan hits the body: search again, with the
+                // walking body tested at every step.
+                let mut check = WalkStepCheck::new(w, &self.model, ctx.collision)?;
+                let first = obstruction.take();
+                walk = self.plan_walk_with(&ctx.ground.m2d_e, ctx.feet, c.feet, Some(&mut check));
+                match &walk {
+                    Ok(plan) => obstruction = w.check(&self.model, ctx.feet, plan, ctx.collision)?,
+                    Err(e) => {
+                        return Ok(PlanAttempt {
+                            outcome: PlanOutcome::WalkInfeasible {
+                                reason: format!(
+                                    "{}; searched again with the walking body tested at every step: {e}",
+                                    first.map(|o| o.to_string()).unwrap_or_default()
+                                ),
+                            },
+                            collision_s,
+                            walk_plan_s: t1.elapsed().as_secs_f64(),
+                        })
+                    }
                 }
             }
+        }
+        let outcome = match walk {
+            Ok(footsteps) => match obstruction {
+                Some(o) => PlanOutcome::WalkInfeasible {
+                    reason: o.to_string(),
+                },
+                None => PlanOutcome::Feasible(NaoPlan {
+                    footsteps,
+                    primitive: c.primitive,
+                    feet_goal: c.feet,
+                }),
+            },
             Err(e) => PlanOutcome::WalkInfeasible {
                 reason: e.to_string(),
             },
