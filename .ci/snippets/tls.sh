@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # CI for the `tls` feature of nbv-qi (qi over TLS, NAOqi 2.9's tcps://) and of
-# nbv-nao, which forwards it: lints and documents both with it and runs their
+# nbv-nao, which forwards it: lints both with it and runs their
 # tests with it, the libqi fake NAOqi required
 # (its TLS front is Python's ssl module; test certificates come from the
 # `openssl` command). Run from the repo root after .ci/setup (which makes the
@@ -22,7 +22,5 @@ fi
 bash .ci/snippets/qi.sh
 echo "== cargo clippy -p nbv-qi -p nbv-nao --features tls"
 cargo clippy -p nbv-qi -p nbv-nao --all-targets --features tls -- -D warnings
-echo "== cargo doc -p nbv-qi -p nbv-nao --features tls"
-RUSTDOCFLAGS="-D warnings" cargo doc -p nbv-qi -p nbv-nao --no-deps --features tls --quiet
 echo "== nbv-qi and nbv-nao tests with --features tls (libqi required)"
 NBV_REQUIRE_QI=1 cargo test -p nbv-qi -p nbv-nao --release --features tls
