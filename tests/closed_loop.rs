@@ -10,7 +10,7 @@
 //!   Algorithm 1's own termination (it used to repeat the same TARGET view
 //!   until the iteration cap).
 
-use nbv::core::{Behavior, IterationOutcome, RunReport, Termination};
+use nbv::core::{Behavior, IterationOutcome, RunReport};
 use nbv::nao::{NaoModel, PrimitiveLibrary, WalkClearance};
 use nbv::scenario::{load_robot, run_scenario, Method, ScenarioOptions};
 use nbv::sim::{Scene, World};
@@ -104,12 +104,7 @@ fn run(toml: &str, method: Method, max_iterations: usize) -> RunReport {
 }
 
 fn ends_by_algorithm_1(r: &RunReport) -> bool {
-    matches!(
-        r.termination,
-        Termination::LowGainInExploration
-            | Termination::NoCandidates
-            | Termination::AllUnreachable { .. }
-    )
+    r.termination.is_algorithm_end()
 }
 
 /// Executed views that were executed before with an unchanged gain after

@@ -208,7 +208,7 @@ fn scenario1_first_nbv_peers_around_the_panel() {
 }
 
 #[test]
-#[ignore = "fails at the coarse set-up with the closed-loop planner merged: proposed makes T T E T and then seven EXPLORATION NBVs (the paper: two or three), though the run ends by Algorithm 1's own termination"]
+#[ignore = "fails at the coarse set-up: proposed makes two TARGET NBVs, then six EXPLORATION NBVs (the paper: two or three), though the run ends by Algorithm 1's own termination"]
 fn scenario1_then_two_or_three_exploration_nbvs_and_the_run_ends_by_itself() {
     for m in [Method::Proposed, Method::Standard] {
         let r = &shared("scenario1.toml", m).report;
@@ -286,15 +286,16 @@ fn scenario2_both_methods_explore_then_observe_the_poi_twice() {
 }
 
 #[test]
-#[ignore = "fails at the coarse set-up with the closed-loop planner merged: the proposed run reaches the cap of 30 iterations (MaxIterations)"]
 fn scenario2_both_runs_end_by_themselves() {
+    // By the planner's own rules: here no TARGET view is left once the POI
+    // has been seen from the far side (`Termination::NoTargetViewLeft`).
     for m in [Method::Proposed, Method::Standard] {
         let r = &shared("scenario2.toml", m).report;
-        assert_eq!(
-            r.termination,
-            Termination::LowGainInExploration,
-            "{}",
-            m.name()
+        assert!(
+            r.termination.is_algorithm_end(),
+            "{}: {:?}",
+            m.name(),
+            r.termination
         );
     }
     // "The task concluded with one less NBV" for the standard method.

@@ -630,12 +630,7 @@ fn record(
         .collect();
     let acc = mesh_accuracy(&setup.world, &verts);
     let auc = coverage.iter().sum::<f64>() / coverage.len() as f64;
-    let algorithm_termination = matches!(
-        report.termination,
-        Termination::LowGainInExploration
-            | Termination::NoCandidates
-            | Termination::AllUnreachable { .. }
-    );
+    let algorithm_termination = report.termination.is_algorithm_end();
     RunRecord {
         scene: setup.scene.name.clone(),
         scene_file: setup.file.display().to_string(),

@@ -53,8 +53,8 @@ pub use grid::{
 };
 pub use planner::{
     CandidateCheck, CheckOutcome, ChosenView, Event, IterationOutcome, IterationRecord, Planner,
-    PlannerConfig, PlannerObserver, PlannerState, RunReport, StepDurations, Termination,
-    UnreachablePolicy, DEFAULT_GAIN_THRESHOLD,
+    PlannerConfig, PlannerObserver, PlannerState, RunReport, StepDurations, TargetViewsLeft,
+    Termination, UnreachablePolicy, DEFAULT_GAIN_THRESHOLD,
 };
 pub use regions::RobotRegions;
 pub use traits::{

@@ -266,6 +266,28 @@ pub trait GainEvaluator<M: VolumeMap + ?Sized> {
         bounds.clear();
         bounds.resize(views.len(), f64::INFINITY);
     }
+
+    /// The TARGET gains the views could have once the unknown space near
+    /// each camera has been seen: what the planner's check for TARGET
+    /// views left scores in EXPLORATION
+    /// ([`crate::PlannerConfig::explore_only_for_target_views`]). Exploring
+    /// reveals what lies around the places the robot may yet stand at, so a
+    /// rule that scores a view 0 because unknown space hides the POI from
+    /// its camera *nearby* (the sensor's near limit in nbv-views'
+    /// `RayCastGain`) should not do so here. Clears `gains` and
+    /// writes one finite, non-negative value per view, each at most the
+    /// view's TARGET bound ([`Self::bounds`]); must not depend on the
+    /// number of threads.
+    ///
+    /// The provided method gives the TARGET gains of [`Self::evaluate`].
+    fn prospective_target(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        self.evaluate(ctx, Behavior::Target, views, gains);
+    }
 }
 
 /// Result of a reachability check.

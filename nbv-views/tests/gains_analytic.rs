@@ -259,3 +259,78 @@ fn unknown_space_nearer_than_min_range_hides_the_target() {
     assert_eq!(near_e, 0.0);
     assert!(far_e > 0.0);
 }
+
+/// Empty space with the unknown POI ball of [`ball_behind_slab`] and an
+/// *occupied* slab `x in [0.2, 0.26]` across the view.
+fn ball_behind_occupied_slab() -> DenseStateMap {
+    DenseStateMap::from_fn(aabb([-0.3, -1.0, -1.0], [2.0, 1.0, 1.0]), 0.02, |p| {
+        if p.x >= 0.2 && p.x <= 0.26 {
+            VoxelState::Occupied
+        } else if (p - Point3::new(1.2, 0.0, 0.0)).norm() < 0.25 {
+            VoxelState::Unknown
+        } else {
+            VoxelState::Empty
+        }
+    })
+    .unwrap()
+}
+
+#[test]
+fn the_prospective_target_score_leaves_near_unknown_space_to_be_seen() {
+    // What the planner's check for TARGET views left scores: unknown space
+    // within min_range (the slab 0.2 m ahead) may turn out empty once seen,
+    // so the view keeps the gain it has without the slab; a known surface
+    // there hides the ball for good. Every score lies between the TARGET
+    // gain and its bound.
+    use nbv_core::{
+        Candidate, FeetPose, GainEvaluator, GroundMapParams, PlanningContext, VolumeMap,
+    };
+    let poi = Sphere {
+        center: Point3::new(1.2, 0.0, 0.0),
+        radius: 0.25,
+    };
+    let gain = RayCastGain::new(GainConfig {
+        width: 64,
+        height: 48,
+        ..Default::default()
+    })
+    .unwrap();
+    let view = Candidate {
+        view: view_along_x(),
+        feet: FeetPose::new(0.0, 0.0, 0.0),
+        primitive: nbv_core::PrimitiveId(0),
+        aim: poi.center,
+    };
+    let score = |map: &DenseStateMap| {
+        let params = GroundMapParams::default();
+        let none = nbv_core::RobotRegions::none();
+        let ground = map.ground_maps(&params, &none).unwrap();
+        let collision = map.collision_grid(&params, &none).unwrap();
+        let ctx = PlanningContext {
+            map,
+            poi: &poi,
+            feet: FeetPose::new(0.0, 0.0, 0.0),
+            ground: &ground,
+            collision: &collision,
+            ground_params: &params,
+            regions: &none,
+        };
+        let views = [view];
+        let (mut t, mut p, mut b) = (Vec::new(), Vec::new(), Vec::new());
+        gain.evaluate(&ctx, Behavior::Target, &views, &mut t);
+        gain.prospective_target(&ctx, &views, &mut p);
+        gain.bounds(&ctx, Behavior::Target, &views, &mut b);
+        assert!(t[0] <= p[0] && p[0] <= b[0], "{t:?} <= {p:?} <= {b:?}");
+        (t[0], p[0])
+    };
+    let (clear_t, clear_p) = score(&ball_behind_slab(None));
+    assert!(clear_t > 5500.0, "the ball must be worth a view: {clear_t}");
+    assert_eq!(clear_p, clear_t);
+    let (near_t, near_p) = score(&ball_behind_slab(Some(0.2)));
+    assert_eq!(near_t, 0.0);
+    assert!(
+        (near_p - clear_t).abs() <= 1e-9 * clear_t,
+        "{near_p} vs {clear_t}"
+    );
+    assert_eq!(score(&ball_behind_occupied_slab()), (0.0, 0.0));
+}

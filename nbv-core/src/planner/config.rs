@@ -73,6 +73,22 @@ pub struct PlannerConfig {
     /// unchanged while it lies within this fraction of the remembered gain.
     #[serde(default = "default_repeat_tolerance")]
     pub repeat_tolerance: f64,
+    /// Whether EXPLORATION ends the run once no TARGET view is left
+    /// (default `true`; the planner's `target_left` module docs): at the
+    /// start of each EXPLORATION iteration the TARGET views of the
+    /// generator (GenPOIViewPoses, before FilterPoses) whose feet the
+    /// robot could still reach are scored, and when none has a gain of at
+    /// least `g_th` the run ends with
+    /// [`crate::Termination::NoTargetViewLeft`]. Exploring then could
+    /// open no view of the POI, the purpose the paper gives EXPLORATION
+    /// (Section III-A). `false` is the paper's listing, which explores
+    /// until every EXPLORATION gain is below `g_th`.
+    #[serde(default = "default_explore_only_for_target_views")]
+    pub explore_only_for_target_views: bool,
+}
+
+fn default_explore_only_for_target_views() -> bool {
+    true
 }
 
 fn default_avoid_repeats() -> bool {
@@ -95,6 +111,7 @@ impl Default for PlannerConfig {
             known_free: RobotRegions::default(),
             avoid_repeats: default_avoid_repeats(),
             repeat_tolerance: default_repeat_tolerance(),
+            explore_only_for_target_views: default_explore_only_for_target_views(),
         }
     }
 }
@@ -149,6 +166,7 @@ mod tests {
         assert_eq!(c.known_free, RobotRegions::none());
         assert!(c.avoid_repeats);
         assert_eq!(c.repeat_tolerance, 0.05);
+        assert!(c.explore_only_for_target_views);
         assert!(c.validate().is_ok());
     }
 

@@ -5,6 +5,7 @@
 //!  2: behavior <- TARGET                                   initial_scan
 //!  3: loop                                                 Planner::run
 //!  4:   M2D <- Generate2DMap(M3D)  (and MU, M2D^e, M'3D)   generate_2d_map
+//!       (extension) EXPLORATION: a TARGET view left?       target_views_left
 //!  5-9: candidates <- GenPOIViewPoses | GenExplorationViewPoses
 //!                                                          gen_view_poses
 //! 10:   candidates <- FilterPoses(candidates)              filter_poses
@@ -65,6 +66,13 @@
 //! with the same rule ([`IterationRecord::gain_after_observation`]), so the
 //! report shows how much of each prediction came true.
 //!
+//! Also beyond the listing, EXPLORATION ends once no TARGET view is left:
+//! at the start of each EXPLORATION iteration the TARGET views whose feet
+//! the robot could still reach are scored, and when none reaches `g_th`
+//! the run ends with [`Termination::NoTargetViewLeft`] (exploring serves
+//! the POI, Section III-A; see the `target_left` module and
+//! [`PlannerConfig::explore_only_for_target_views`] to turn it off).
+//!
 //! What the components return is checked before it is used: a non-finite
 //! candidate ends the run with [`PlannerError::InvalidCandidate`], a wrong
 //! number of gains or a NaN / negative gain with [`PlannerError::Evaluator`],
@@ -79,12 +87,13 @@ pub mod memory;
 mod report;
 mod state;
 mod steps;
+mod target_left;
 
 pub use config::{PlannerConfig, UnreachablePolicy, DEFAULT_GAIN_THRESHOLD};
 pub use events::{Event, PlannerObserver};
 pub use report::{
     CandidateCheck, CheckOutcome, ChosenView, IterationOutcome, IterationRecord, RunReport,
-    StepDurations, Termination,
+    StepDurations, TargetViewsLeft, Termination,
 };
 pub use state::PlannerState;
 

@@ -39,6 +39,33 @@ pub struct StepDurations {
     pub execute_mov_primitive: f64,
     /// Observation, robot time.
     pub observation: f64,
+    /// The check for TARGET views left at the start of an EXPLORATION
+    /// iteration ([`crate::PlannerConfig::explore_only_for_target_views`];
+    /// 0 when not run).
+    #[serde(default)]
+    pub target_views_left: f64,
+}
+
+/// What the check for TARGET views left found at the start of an
+/// EXPLORATION iteration ([`crate::PlannerConfig::explore_only_for_target_views`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TargetViewsLeft {
+    /// TARGET views generated (GenPOIViewPoses, no FilterPoses).
+    pub generated: usize,
+    /// Of them, the views whose feet lie in a cell the robot could still
+    /// reach: connected (4-neighbours) to the robot's cell through cells of
+    /// M2D not known to be blocked (free or unknown).
+    pub open: usize,
+    /// Open views whose gain upper bound ([`crate::GainEvaluator::bounds`])
+    /// is at least `g_th`.
+    pub bounded_above: usize,
+    /// Views scored exactly, in decreasing order of their bound, before the
+    /// answer was known.
+    pub evaluated: usize,
+    /// The best exact gain among them (0 when none was scored).
+    pub best_gain: f64,
+    /// Whether an open view has a gain of at least `g_th`.
+    pub found: bool,
 }
 
 /// What the reachability check of one candidate found.
@@ -151,6 +178,11 @@ pub struct IterationRecord {
     /// remembered as fruitless and their gain has not changed.
     #[serde(default)]
     pub repeats_skipped: usize,
+    /// In EXPLORATION iterations, what the check for TARGET views left
+    /// found ([`crate::PlannerConfig::explore_only_for_target_views`];
+    /// `None` when it did not run).
+    #[serde(default)]
+    pub target_views_left: Option<TargetViewsLeft>,
     /// Depth frames fused in this iteration.
     pub frames: usize,
     /// Depth frames the map rejected (non-finite pose, malformed image).
@@ -186,6 +218,7 @@ impl IterationRecord {
             execution: None,
             gain_after_observation: None,
             repeats_skipped: 0,
+            target_views_left: None,
             frames: 0,
             rejected_frames: 0,
             unknown_poi_voxels: 0,
@@ -210,6 +243,10 @@ pub enum Termination {
         /// The behaviour at the time.
         behavior: Behavior,
     },
+    /// In EXPLORATION, no TARGET view whose feet the robot could still
+    /// reach has gain >= `g_th`: exploring could open no view of the POI
+    /// (the extension of [`crate::PlannerConfig::explore_only_for_target_views`]).
+    NoTargetViewLeft,
     /// `max_iterations` reached.
     MaxIterations,
     /// `max_consecutive_failures` exceeded.
@@ -230,6 +267,20 @@ pub enum Termination {
 }
 
 impl Termination {
+    /// Whether the run ended by Algorithm 1's own rules (lines 14-15, the
+    /// omitted "all unreachable" case, or this crate's
+    /// [`Termination::NoTargetViewLeft`]), not by the iteration cap, the
+    /// executor's failures or a fault.
+    pub fn is_algorithm_end(&self) -> bool {
+        matches!(
+            self,
+            Termination::LowGainInExploration
+                | Termination::NoCandidates
+                | Termination::AllUnreachable { .. }
+                | Termination::NoTargetViewLeft
+        )
+    }
+
     /// Whether the run ended on a fault of the robot (a real robot's
     /// program should exit non-zero).
     pub fn is_fault(&self) -> bool {
@@ -278,6 +329,7 @@ impl RunReport {
             d.evaluate_poses = 0.0;
             d.check_mov_primitive_collisions = 0.0;
             d.plan_walk_to = 0.0;
+            d.target_views_left = 0.0;
         }
         r
     }

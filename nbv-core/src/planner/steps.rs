@@ -8,6 +8,7 @@
 //! | `iteration` | one pass of line 3's loop, over the methods below |
 //! | `localize` | the feet pose `p` the iteration plans from |
 //! | `generate_2d_map` | line 4: Generate2DMap (M2D, MU, M2D^e, M'3D) |
+//! | `target_views_left` | beyond the listing: in EXPLORATION, whether a TARGET view is left (module `target_left`) |
 //! | `gen_view_poses` | lines 5-9: GenPOIViewPoses / GenExplorationViewPoses |
 //! | `filter_poses` | line 10: FilterPoses |
 //! | `evaluate_and_check_poses` | lines 11-12 and 20: EvaluatePoses (lazily), the loop by decreasing gain, CheckMovPrimitiveCollisions and PlanWalkTo |
@@ -77,7 +78,7 @@ fn check_time(step: &'static str, what: &str, value: f64) -> Result<(), PlannerE
 }
 
 /// A candidate batch must hold finite candidates only.
-fn check_candidates(candidates: &[Candidate]) -> Result<(), PlannerError> {
+pub(super) fn check_candidates(candidates: &[Candidate]) -> Result<(), PlannerError> {
     match candidates.iter().position(|c| !c.is_finite()) {
         Some(index) => Err(PlannerError::InvalidCandidate { index }),
         None => Ok(()),
@@ -85,7 +86,7 @@ fn check_candidates(candidates: &[Candidate]) -> Result<(), PlannerError> {
 }
 
 /// What line 4 made for one iteration: the maps every later line reads.
-struct IterationMaps {
+pub(super) struct IterationMaps {
     /// The feet pose the iteration plans from.
     feet: FeetPose,
     /// The ground-map parameters the maps were built with.
@@ -100,7 +101,7 @@ struct IterationMaps {
 
 impl IterationMaps {
     /// The planning context of these maps over `map`.
-    fn context<'a, M>(&'a self, map: &'a M, poi: &'a Poi) -> PlanningContext<'a, M> {
+    pub(super) fn context<'a, M>(&'a self, map: &'a M, poi: &'a Poi) -> PlanningContext<'a, M> {
         PlanningContext {
             map,
             poi,
@@ -114,9 +115,9 @@ impl IterationMaps {
 }
 
 /// One iteration in progress: its maps, its record, and what it decided.
-struct Iteration {
-    maps: IterationMaps,
-    rec: IterationRecord,
+pub(super) struct Iteration {
+    pub(super) maps: IterationMaps,
+    pub(super) rec: IterationRecord,
     /// The behaviour of the next iteration (lines 17 and 24).
     next_behavior: Behavior,
     /// Set when the run ends in this iteration.
@@ -227,6 +228,16 @@ where
         observer.on_event(&Event::IterationStart { index, behavior });
         let feet = self.localize()?;
         let mut it = self.generate_2d_map(index, behavior, feet, observer)?;
+        // Beyond the listing: EXPLORATION only while a TARGET view is left
+        // (module `target_left`).
+        if behavior == Behavior::Exploration
+            && self.config.explore_only_for_target_views
+            && !self.target_views_left(&mut it)?.found
+        {
+            it.end = Some(Termination::NoTargetViewLeft);
+            self.end_iteration(it, state, observer);
+            return Ok(());
+        }
         self.gen_view_poses(&mut it, observer)?;
         self.filter_poses(&mut it, observer)?;
         let (plan, low_gain) =

@@ -97,6 +97,9 @@ pub struct FakeMap {
     ground_calls: AtomicUsize,
     /// The robot regions of every `ground_maps` call, in order.
     pub regions_seen: Mutex<Vec<RobotRegions>>,
+    /// M2D and MU that `ground_maps` returns instead of its 4 x 4 free grid
+    /// (M2D^e is M2D).
+    pub ground_override: Option<(Grid2D<bool>, Grid2D<bool>)>,
 }
 
 impl Default for FakeMap {
@@ -111,6 +114,7 @@ impl Default for FakeMap {
             fused_stamps: Vec::new(),
             ground_calls: AtomicUsize::new(0),
             regions_seen: Mutex::new(Vec::new()),
+            ground_override: None,
         }
     }
 }
@@ -166,6 +170,14 @@ impl VolumeMap for FakeMap {
             .or(self.frontier_script.last())
             .copied()
             .unwrap_or(0);
+        if let Some((m2d, mu)) = &self.ground_override {
+            return Ok(GroundMaps {
+                m2d: m2d.clone(),
+                mu: mu.clone(),
+                m2d_e: m2d.clone(),
+                frontier: vec![(0, 0); frontier],
+            });
+        }
         Ok(GroundMaps {
             m2d: g.clone(),
             mu: g.clone(),
@@ -562,6 +574,9 @@ pub fn config(max_iterations: usize) -> PlannerConfig {
     PlannerConfig {
         max_iterations,
         avoid_repeats: false,
+        // The scripted batches follow the paper's listing, with no extra
+        // GenPOIViewPoses call in EXPLORATION (tests/target_left.rs tests it).
+        explore_only_for_target_views: false,
         ..PlannerConfig::default()
     }
 }

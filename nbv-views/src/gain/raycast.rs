@@ -125,7 +125,7 @@ impl RayCastGain {
     ) -> f64 {
         match behavior {
             Behavior::Exploration => self.exploration_gain(map, reach, view),
-            Behavior::Target => self.target_gain(map, poi, &TargetCover::of(map, poi), view),
+            Behavior::Target => self.target_gain(map, poi, &TargetCover::of(map, poi), view, true),
         }
     }
 
@@ -162,6 +162,7 @@ impl RayCastGain {
         poi: &Poi,
         cover: &TargetCover,
         view: &Isometry3<f64>,
+        near_unknown_hides: bool,
     ) -> f64 {
         if cover.boxes.is_empty() || !isometry_is_finite(view) {
             return 0.0;
@@ -184,8 +185,14 @@ impl RayCastGain {
                 }
                 // The TARGET rule passes through unknown voxels outside the
                 // sphere; one nearer than min_range hides the rest of the ray
-                // from the sensor.
-                match map.cast(ray, near[i], &StopRule::OccupiedOrUnknown).stop {
+                // from the sensor (the prospective score leaves such voxels
+                // to be seen: only an occupied one hides the ray).
+                let rule = if near_unknown_hides {
+                    StopRule::OccupiedOrUnknown
+                } else {
+                    StopRule::Occupied
+                };
+                match map.cast(ray, near[i], &rule).stop {
                     RayStop::Unknown | RayStop::Occupied => 0.0,
                     RayStop::MaxRange | RayStop::LeftMap => hit.distance * hit.distance,
                 }
@@ -378,10 +385,27 @@ impl<M: VolumeMap + ?Sized> GainEvaluator<M> for RayCastGain {
                 // Where the POI's unknown voxels are, once for all views.
                 let cover = TargetCover::of(ctx.map, ctx.poi);
                 par_gains(views, gains, |c| {
-                    self.target_gain(ctx.map, ctx.poi, &cover, &c.view)
+                    self.target_gain(ctx.map, ctx.poi, &cover, &c.view, true)
                 });
             }
         }
+    }
+
+    /// The TARGET rule without the near-limit test on unknown space: a ray
+    /// that meets unknown space outside the POI sphere within `min_range`
+    /// still counts (exploring may show that space empty); one that meets an
+    /// occupied voxel there, or an unknown voxel of the sphere nearer than
+    /// `min_range`, does not. At least the TARGET gain, at most its bound.
+    fn prospective_target(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        let cover = TargetCover::of(ctx.map, ctx.poi);
+        par_gains(views, gains, |c| {
+            self.target_gain(ctx.map, ctx.poi, &cover, &c.view, false)
+        });
     }
 
     /// TARGET: the unknown cover's boxes (`VolumeMap::unknown_cover`) projected
