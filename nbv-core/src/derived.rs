@@ -105,8 +105,10 @@ pub fn center_range(start: f64, voxel: f64, n: usize, lo: f64, hi: f64) -> Range
 /// ([`RobotRegions::validate`]), as [`MapError::InvalidParameter`].
 pub fn check_inputs(p: &GroundMapParams, regions: &RobotRegions) -> Result<(), MapError> {
     p.validate()
-        .and_then(|()| regions.validate())
-        .map_err(|e| MapError::InvalidParameter(e.to_string()))
+        .map_err(|e| MapError::invalid_parameter_from("ground map parameters", e))?;
+    regions
+        .validate()
+        .map_err(|e| MapError::invalid_parameter_from("robot regions", e))
 }
 
 /// Cells along x and y of the 2D maps over the xy extent of `bounds` at
@@ -185,7 +187,7 @@ pub fn ground_maps<M: VolumeMap + ?Sized>(
     let (w, h) = plane_dims(&b, p.cell)?;
     let origin = Point2::new(b.min.x, b.min.y);
     let mut unknown = Grid2D::filled(origin, p.cell, w, h, false)
-        .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
+        .map_err(|e| MapError::invalid_parameter_from("ground map parameters", e))?;
     let mut occupied = Grid2D::like(&unknown, false);
     for_each_counted(map, p, regions, |c, s| {
         if let Some((a, b)) = unknown.cell_of(c.x, c.y) {
@@ -216,7 +218,7 @@ pub fn collision_grid<M: VolumeMap + ?Sized>(
     let b = map.bounds();
     let dims = collision_dims(&b, p)?;
     let mut g = VoxelGrid::new(Point3::new(b.min.x, b.min.y, p.z_min), p.cell, dims)
-        .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
+        .map_err(|e| MapError::invalid_parameter_from("ground map parameters", e))?;
     for_each_counted(map, p, regions, |c, _| {
         if let Some([i, j, k]) = g.cell_of(&c) {
             g.set(i, j, k, true);

@@ -45,7 +45,7 @@ pub mod voxel;
 
 pub use camera::{CameraIntrinsics, DepthFrame, DepthImage, Stamp};
 pub use candidate::{Behavior, Candidate, PrimitiveId, PrimitiveView};
-pub use error::{CoreError, ExecError, LocalizationError, MapError, PlannerError};
+pub use error::{CoreError, ErrorSource, ExecError, LocalizationError, MapError, PlannerError};
 pub use geom::{Aabb, FeetPose, Poi, Ray, Sphere};
 pub use grid::{
     region_counts_as_empty, Connectivity, FreeRegion, Grid2D, GroundMapParams, GroundMaps,

@@ -39,7 +39,13 @@ fn nan_or_negative_gain_threshold_is_invalid_config() {
         };
         let e = new_err(cfg, poi());
         assert!(
-            matches!(&e, PlannerError::InvalidConfig(m) if m.contains("gain_threshold")),
+            matches!(
+                &e,
+                PlannerError::InvalidConfig {
+                    parameter: "gain_threshold",
+                    ..
+                }
+            ) && e.to_string().contains("gain_threshold"),
             "{g}: {e}"
         );
     }
@@ -87,7 +93,7 @@ fn other_bad_config_values_are_invalid_config() {
     for cfg in bad {
         assert!(matches!(
             new_err(cfg.clone(), poi()),
-            PlannerError::InvalidConfig(_)
+            PlannerError::InvalidConfig { .. }
         ));
     }
 }
@@ -128,7 +134,7 @@ fn bad_poi_is_invalid_poi() {
     ];
     for p in bad {
         let e = new_err(PlannerConfig::default(), p);
-        assert!(matches!(e, PlannerError::InvalidPoi(_)), "{p:?}: {e}");
+        assert!(matches!(e, PlannerError::InvalidPoi { .. }), "{p:?}: {e}");
     }
     let e = new_err(
         PlannerConfig::default(),
@@ -149,7 +155,10 @@ fn nan_candidate_from_the_generator_is_invalid_candidate() {
         FakeEval::default(),
         FakeExec::default(),
     );
-    assert_eq!(e, PlannerError::InvalidCandidate { index: 1 });
+    assert!(
+        matches!(e, PlannerError::InvalidCandidate { index: 1 }),
+        "{e}"
+    );
     assert!(e.to_string().contains("candidate 1"));
 
     let mut b = batch(0..2);
@@ -159,7 +168,10 @@ fn nan_candidate_from_the_generator_is_invalid_candidate() {
         FakeEval::default(),
         FakeExec::default(),
     );
-    assert_eq!(e, PlannerError::InvalidCandidate { index: 0 });
+    assert!(
+        matches!(e, PlannerError::InvalidCandidate { index: 0 }),
+        "{e}"
+    );
 
     let mut b = batch(0..2);
     b[1].view.rotation = nbv_core::nalgebra::UnitQuaternion::new_unchecked(
@@ -170,7 +182,10 @@ fn nan_candidate_from_the_generator_is_invalid_candidate() {
         FakeEval::default(),
         FakeExec::default(),
     );
-    assert_eq!(e, PlannerError::InvalidCandidate { index: 1 });
+    assert!(
+        matches!(e, PlannerError::InvalidCandidate { index: 1 }),
+        "{e}"
+    );
 }
 
 #[test]
@@ -179,7 +194,10 @@ fn nan_candidate_from_the_filter_is_invalid_candidate() {
     gen.drop = vec![vec![0]];
     gen.poison_filter_at = Some(0);
     let e = run_err(gen, FakeEval::default(), FakeExec::default());
-    assert_eq!(e, PlannerError::InvalidCandidate { index: 0 });
+    assert!(
+        matches!(e, PlannerError::InvalidCandidate { index: 0 }),
+        "{e}"
+    );
 }
 
 #[test]
@@ -200,7 +218,7 @@ fn evaluator_with_wrong_count_or_bad_gains_is_an_evaluator_error() {
             FakeExec::feasible([0]),
         );
         assert!(
-            matches!(&e, PlannerError::Evaluator(m) if m.contains(msg)),
+            matches!(&e, PlannerError::Evaluator { .. }) && e.to_string().contains(msg),
             "{raw:?}: {e}"
         );
     }
@@ -210,13 +228,13 @@ fn evaluator_with_wrong_count_or_bad_gains_is_an_evaluator_error() {
 fn executor_errors_outside_execution_end_the_run_with_the_step() {
     // initial_scan
     let mut exec = FakeExec::default();
-    exec.scan_result = Err(ExecError::Communication("no robot".into()));
+    exec.scan_result = Err(ExecError::communication("no robot"));
     let e = run_err(FakeGen::default(), FakeEval::default(), exec);
     assert!(matches!(
         e,
         PlannerError::Executor {
             step: "initial_scan",
-            source: ExecError::Communication(_)
+            source: ExecError::Communication { .. }
         }
     ));
     assert!(e.to_string().contains("initial_scan"));
@@ -360,7 +378,7 @@ fn map_failure_is_a_map_error() {
     .unwrap();
     let e = p.run(&mut ()).unwrap_err();
     assert!(
-        matches!(e, PlannerError::Map(MapError::InvalidParameter(_))),
+        matches!(e, PlannerError::Map(MapError::InvalidParameter { .. })),
         "{e}"
     );
 }

@@ -445,7 +445,7 @@ fn observe_failure_keeps_the_walk_and_the_frames_fused_before_it() {
     exec.observe_script.push_back(ObserveStep {
         frames: 3,
         nan_frames: 1,
-        result: Err(ExecError::Fall("tripped during head sweep".into())),
+        result: Err(ExecError::fall("tripped during head sweep")),
     });
     let mut p = planner(gen, eval, exec, config(1));
     let mut rec = Recorder::default();
@@ -490,7 +490,7 @@ fn too_many_consecutive_failures_end_the_run() {
     exec.observe_script.push_back(ObserveStep {
         frames: 0,
         nan_frames: 0,
-        result: Err(ExecError::Communication("camera stream dropped".into())),
+        result: Err(ExecError::communication("camera stream dropped")),
     });
     exec.execute_script.push_back(Ok(()));
     exec.execute_script.push_back(Err((
@@ -533,7 +533,7 @@ fn a_success_resets_the_failure_count() {
     let eval = FakeEval::new(&[(0, 6000.0)]);
     let mut exec = FakeExec::feasible([0]);
     let here = FeetPose::new(-1.0, -1.0, 0.0);
-    let fall = || Err((ExecError::Fall("slipped".into()), here));
+    let fall = || Err((ExecError::fall("slipped"), here));
     exec.execute_script = [fall(), Ok(()), fall(), Ok(())].into_iter().collect();
     let mut cfg = config(4);
     cfg.max_consecutive_failures = 1;
@@ -550,7 +550,7 @@ fn zero_tolerated_failures_end_the_run_on_the_first() {
     let eval = FakeEval::new(&[(0, 6000.0)]);
     let mut exec = FakeExec::feasible([0]);
     exec.execute_script
-        .push_back(Err((ExecError::Fall("fell".into()), FeetPose::default())));
+        .push_back(Err((ExecError::fall("fell"), FeetPose::default())));
     let mut cfg = config(4);
     cfg.max_consecutive_failures = 0;
     let mut p = planner(gen, eval, exec, cfg);

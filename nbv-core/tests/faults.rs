@@ -13,8 +13,8 @@ use nbv_core::{ExecError, FeetPose, IterationOutcome, Termination};
 #[test]
 fn a_stopped_robot_ends_the_run_on_the_first_fault() {
     for (cause, fall) in [
-        (ExecError::Fall("fell on a walk".into()), true),
-        (ExecError::Communication("connection lost".into()), false),
+        (ExecError::fall("fell on a walk"), true),
+        (ExecError::communication("connection lost"), false),
     ] {
         let gen = FakeGen::repeat(batch(0..1), 10);
         let eval = FakeEval::new(&[(0, 6000.0)]);
@@ -53,10 +53,8 @@ fn an_unstopped_fall_is_still_a_recorded_failure() {
     let gen = FakeGen::repeat(batch(0..1), 3);
     let eval = FakeEval::new(&[(0, 6000.0)]);
     let mut exec = FakeExec::feasible([0]);
-    exec.execute_script.push_back(Err((
-        ExecError::Fall("slipped".into()),
-        FeetPose::default(),
-    )));
+    exec.execute_script
+        .push_back(Err((ExecError::fall("slipped"), FeetPose::default())));
     let mut p = planner(gen, eval, exec, config(3));
     let report = p.run(&mut ()).unwrap();
     assert_eq!(report.termination, Termination::MaxIterations);
@@ -66,12 +64,13 @@ fn an_unstopped_fall_is_still_a_recorded_failure() {
 
 #[test]
 fn the_cause_of_a_stop_is_the_innermost_error() {
-    let e = ExecError::Stopped(Box::new(ExecError::Stopped(Box::new(ExecError::Fall(
-        "x".into(),
-    )))));
-    assert_eq!(e.cause(), &ExecError::Fall("x".into()));
-    let c = ExecError::Communication("y".into());
-    assert_eq!(c.cause(), &c);
+    let e = ExecError::Stopped(Box::new(ExecError::Stopped(Box::new(ExecError::fall("x")))));
+    assert!(
+        matches!(e.cause(), ExecError::Fall { what, source: None } if what == "x"),
+        "{e:?}"
+    );
+    let c = ExecError::communication("y");
+    assert!(std::ptr::eq(c.cause(), &c));
 }
 
 #[test]

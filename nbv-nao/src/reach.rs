@@ -90,9 +90,9 @@ impl From<NaoError> for ExecError {
     fn from(e: NaoError) -> Self {
         match e {
             NaoError::UnknownPrimitive { .. } | NaoError::InvalidParameter { .. } => {
-                ExecError::InvalidRequest(e.to_string())
+                ExecError::invalid_request_from("", e)
             }
-            other => ExecError::Other(other.to_string()),
+            other => ExecError::other_from("", other),
         }
     }
 }

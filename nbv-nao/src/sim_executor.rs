@@ -173,15 +173,16 @@ impl std::fmt::Debug for SimulatedNao {
     }
 }
 
-fn exec_err(e: impl std::fmt::Display) -> ExecError {
-    ExecError::Other(e.to_string())
+fn exec_err(e: impl std::error::Error + Send + Sync + 'static) -> ExecError {
+    ExecError::other_from("", e)
 }
 
-/// `e` with the motion it happened in (`primitive P sample k`, ...) in front.
+/// `e` with the motion it happened in (`primitive P sample k`, ...) in front
+/// (of an [`ExecError::Other`] or [`ExecError::InvalidRequest`]; others as
+/// they are).
 fn in_motion(e: ExecError, what: &str) -> ExecError {
     match e {
-        ExecError::Other(m) => ExecError::Other(format!("{what}: {m}")),
-        ExecError::InvalidRequest(m) => ExecError::InvalidRequest(format!("{what}: {m}")),
+        e @ (ExecError::Other { .. } | ExecError::InvalidRequest { .. }) => e.in_context(what),
         e => e,
     }
 }
@@ -201,11 +202,11 @@ impl SimulatedNao {
     ) -> Result<Self, ExecError> {
         start
             .validate()
-            .map_err(|e| ExecError::InvalidRequest(format!("start pose: {e}")))?;
+            .map_err(|e| ExecError::invalid_request_from("start pose", e))?;
         config
             .capture
             .validate()
-            .map_err(|e| ExecError::InvalidRequest(format!("capture intrinsics: {e}")))?;
+            .map_err(|e| ExecError::invalid_request_from("capture intrinsics", e))?;
         for (what, v) in [
             ("noise_coeff", config.noise_coeff),
             ("step_duration", config.step_duration),
@@ -216,13 +217,13 @@ impl SimulatedNao {
             ("start_clearance", config.start_clearance),
         ] {
             if !v.is_finite() || v < 0.0 {
-                return Err(ExecError::InvalidRequest(format!(
+                return Err(ExecError::invalid_request(format!(
                     "{what} must be finite and >= 0, got {v}"
                 )));
             }
         }
         if !config.sweep.head_speed.is_finite() || config.sweep.head_speed <= 0.0 {
-            return Err(ExecError::InvalidRequest(format!(
+            return Err(ExecError::invalid_request(format!(
                 "head_speed must be > 0, got {}",
                 config.sweep.head_speed
             )));
@@ -391,7 +392,7 @@ impl SimulatedNao {
 
     fn primitive(&self, plan: &NaoPlan) -> Result<&MovementPrimitive, ExecError> {
         self.library.get(plan.primitive).ok_or_else(|| {
-            ExecError::InvalidRequest(format!(
+            ExecError::invalid_request(format!(
                 "primitive {:?} is not in the library",
                 plan.primitive
             ))
@@ -556,21 +557,21 @@ impl SimulatedNao {
         state
             .feet
             .validate()
-            .map_err(|e| ExecError::InvalidRequest(format!("saved feet pose: {e}")))?;
+            .map_err(|e| ExecError::invalid_request_from("saved feet pose", e))?;
         if !state.clock.is_finite() || state.clock < 0.0 {
-            return Err(ExecError::InvalidRequest(format!(
+            return Err(ExecError::invalid_request(format!(
                 "saved clock {} s is not finite and >= 0",
                 state.clock
             )));
         }
         let word_pos: u128 = state.rng.word_pos.parse().map_err(|_| {
-            ExecError::InvalidRequest(format!(
+            ExecError::invalid_request(format!(
                 "saved random word position '{}' is not a decimal number",
                 state.rng.word_pos
             ))
         })?;
         if let Some(f) = state.swept.iter().find(|f| !f.is_finite()) {
-            return Err(ExecError::InvalidRequest(format!(
+            return Err(ExecError::invalid_request(format!(
                 "saved swept feet pose ({}, {}, {}) is not finite",
                 f.x, f.y, f.theta
             )));
@@ -578,7 +579,7 @@ impl SimulatedNao {
         if let Some((c, _, _)) = &state.posture {
             let n = self.model.standing().q.len();
             if c.q.len() != n {
-                return Err(ExecError::InvalidRequest(format!(
+                return Err(ExecError::invalid_request(format!(
                     "saved posture has {} joints, the model {n}",
                     c.q.len()
                 )));

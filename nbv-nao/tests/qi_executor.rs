@@ -409,7 +409,7 @@ fn bad_config_is_rejected_before_any_call() {
     let err = NaoqiExecutor::new(&session, model, lib, depth, config, FeetPose::default())
         .expect_err("a negative start clearance is refused");
     assert!(
-        matches!(&err, ExecError::InvalidRequest(m) if m.contains("start_clearance")),
+        matches!(&err, ExecError::InvalidRequest { what, .. } if what.contains("start_clearance")),
         "{err:?}"
     );
     assert!(calls(&session).is_empty(), "{:?}", calls(&session));

@@ -294,7 +294,16 @@ fn a_fall_on_a_walk_stops_the_robot_and_refuses_every_later_motion() {
     let err = execute(&mut exec, &p).expect_err("the fall is reported");
     match &err {
         ExecError::Stopped(cause) => {
-            assert!(matches!(**cause, ExecError::Fall(_)), "{cause:?}")
+            assert!(matches!(**cause, ExecError::Fall { .. }), "{cause:?}");
+            // The server's error is kept as the source, named by the call.
+            let qi = std::error::Error::source(&**cause)
+                .and_then(|s| s.downcast_ref::<nbv_nao::qi::QiError>())
+                .expect("the NAOqi error is the source");
+            assert!(
+                cause.to_string().contains("ALMotion.setFootSteps"),
+                "{cause}"
+            );
+            assert!(cause.to_string().ends_with(&qi.to_string()), "{cause}");
         }
         other => panic!("{other:?}"),
     }
@@ -345,6 +354,15 @@ fn a_refused_primitive_stops_it_and_stands_the_robot_again() {
     assert!(!matches!(err, ExecError::Stopped(_)), "{err:?}");
     assert!(
         err.to_string().contains("refused") && err.to_string().contains("collision protection"),
+        "{err}"
+    );
+    let qi = std::error::Error::source(&err)
+        .and_then(|s| s.downcast_ref::<nbv_nao::qi::QiError>())
+        .expect("the NAOqi error is the source");
+    assert!(qi.to_string().contains("collision protection"), "{qi}");
+    assert!(
+        err.to_string()
+            .contains("ALMotion.angleInterpolation refused"),
         "{err}"
     );
     let m: Vec<String> = calls(&r.session)[n..]
@@ -407,7 +425,7 @@ fn a_killed_server_stops_the_run() {
         ExecError::Stopped(cause) => assert!(
             matches!(
                 **cause,
-                ExecError::Communication(_) | ExecError::Timeout { .. }
+                ExecError::Communication { .. } | ExecError::Timeout { .. }
             ),
             "{cause:?}"
         ),

@@ -103,21 +103,21 @@ impl GroundTruthLocalizer {
     /// The true sensor pose recorded at or before `stamp`.
     pub fn true_sensor_pose(&self, stamp: Stamp) -> Result<Isometry3<f64>, LocalizationError> {
         if !stamp.is_finite() {
-            return Err(LocalizationError::Unavailable {
+            return Err(LocalizationError::unavailable(
                 stamp,
-                reason: "the stamp is not finite".into(),
-            });
+                "the stamp is not finite",
+            ));
         }
         let idx = self.history.partition_point(|(t, _)| *t <= stamp);
         if idx == 0 {
-            return Err(LocalizationError::Unavailable {
+            return Err(LocalizationError::unavailable(
                 stamp,
-                reason: if self.history.is_empty() {
-                    "no sensor pose has been recorded".into()
+                if self.history.is_empty() {
+                    "no sensor pose has been recorded"
                 } else {
-                    "the stamp is older than every recorded pose".into()
+                    "the stamp is older than every recorded pose"
                 },
-            });
+            ));
         }
         Ok(self.history[idx - 1].1)
     }

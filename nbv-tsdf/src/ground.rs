@@ -264,7 +264,7 @@ impl TsdfVolume {
         let [w, h, nz] = collision_dims(&self.grid_bounds(), p)?;
         let origin = Point3::new(self.origin.x, self.origin.y, p.z_min);
         let mut grid = VoxelGrid::new(origin, p.cell, [w, h, nz])
-            .map_err(|e| MapError::InvalidParameter(e.to_string()))?;
+            .map_err(|e| MapError::invalid_parameter_from("ground map parameters", e))?;
         let xr = self.cell_ranges(0, origin.x, p.cell, w);
         let yrs = self.cell_ranges(1, origin.y, p.cell, h);
         let zrs = self.cell_ranges(2, origin.z, p.cell, nz);

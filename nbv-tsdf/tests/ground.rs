@@ -410,11 +410,11 @@ fn non_finite_regions_are_errors() {
         }
         assert!(matches!(
             map.ground_maps(&p, &r),
-            Err(MapError::InvalidParameter(_))
+            Err(MapError::InvalidParameter { .. })
         ));
         assert!(matches!(
             map.collision_grid(&p, &r),
-            Err(MapError::InvalidParameter(_))
+            Err(MapError::InvalidParameter { .. })
         ));
     }
 }

@@ -159,11 +159,11 @@ fn bad_parameters_and_regions_are_errors() {
     let none = RobotRegions::none();
     assert!(matches!(
         m.ground_maps(&bad, &none),
-        Err(MapError::InvalidParameter(_))
+        Err(MapError::InvalidParameter { .. })
     ));
     assert!(matches!(
         m.collision_grid(&bad, &none),
-        Err(MapError::InvalidParameter(_))
+        Err(MapError::InvalidParameter { .. })
     ));
     let r = RobotRegions {
         free: vec![],
@@ -177,7 +177,7 @@ fn bad_parameters_and_regions_are_errors() {
     let p = GroundMapParams::default();
     assert!(matches!(
         m.ground_maps(&p, &r),
-        Err(MapError::InvalidParameter(_))
+        Err(MapError::InvalidParameter { .. })
     ));
     let tiny = GroundMapParams {
         cell: 1e-6,

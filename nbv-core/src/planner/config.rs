@@ -120,33 +120,35 @@ impl PlannerConfig {
     /// Checks every value; the error says which and why.
     pub fn validate(&self) -> Result<(), PlannerError> {
         if !self.gain_threshold.is_finite() || self.gain_threshold < 0.0 {
-            return Err(PlannerError::InvalidConfig(format!(
-                "gain_threshold must be finite and >= 0, got {}",
-                self.gain_threshold
-            )));
+            return Err(PlannerError::invalid_config(
+                "gain_threshold",
+                format!("must be finite and >= 0, got {}", self.gain_threshold),
+            ));
         }
         if self.max_iterations == 0 {
-            return Err(PlannerError::InvalidConfig(
-                "max_iterations must be at least 1".into(),
+            return Err(PlannerError::invalid_config(
+                "max_iterations",
+                "must be at least 1",
             ));
         }
         if self.max_checks_per_iteration == 0 {
-            return Err(PlannerError::InvalidConfig(
-                "max_checks_per_iteration must be at least 1".into(),
+            return Err(PlannerError::invalid_config(
+                "max_checks_per_iteration",
+                "must be at least 1",
             ));
         }
         if !(self.repeat_tolerance.is_finite() && (0.0..1.0).contains(&self.repeat_tolerance)) {
-            return Err(PlannerError::InvalidConfig(format!(
-                "repeat_tolerance must be in [0, 1), got {}",
-                self.repeat_tolerance
-            )));
+            return Err(PlannerError::invalid_config(
+                "repeat_tolerance",
+                format!("must be in [0, 1), got {}", self.repeat_tolerance),
+            ));
         }
         self.ground
             .validate()
-            .map_err(|e| PlannerError::InvalidConfig(format!("ground map parameters: {e}")))?;
+            .map_err(|e| PlannerError::invalid_config_from("ground", e))?;
         self.known_free
             .validate()
-            .map_err(|e| PlannerError::InvalidConfig(format!("known_free regions: {e}")))
+            .map_err(|e| PlannerError::invalid_config_from("known_free", e))
     }
 }
 

@@ -136,20 +136,22 @@ where
         config.validate()?;
         if !poi.center.iter().all(|v| v.is_finite()) || !poi.radius.is_finite() || poi.radius <= 0.0
         {
-            return Err(PlannerError::InvalidPoi(format!(
-                "centre {:?} radius {} (need finite values and radius > 0)",
-                poi.center, poi.radius
-            )));
+            return Err(PlannerError::InvalidPoi {
+                center: poi.center,
+                radius: poi.radius,
+                reason: "the centre and radius must be finite and the radius > 0".into(),
+            });
         }
         if !map.bounds().contains(&poi.center) {
-            return Err(PlannerError::InvalidPoi(format!(
-                "centre ({:.3}, {:.3}, {:.3}) is outside the map bounds {:?} .. {:?}",
-                poi.center.x,
-                poi.center.y,
-                poi.center.z,
-                map.bounds().min,
-                map.bounds().max
-            )));
+            let b = map.bounds();
+            return Err(PlannerError::InvalidPoi {
+                center: poi.center,
+                radius: poi.radius,
+                reason: format!(
+                    "the centre is outside the map bounds ({:.3}, {:.3}, {:.3}) .. ({:.3}, {:.3}, {:.3}) m",
+                    b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
+                ),
+            });
         }
         Ok(Self {
             map,

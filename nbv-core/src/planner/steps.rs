@@ -54,7 +54,10 @@ impl<M: Fusion> FrameSink<'_, M> {
 
 impl From<lazy::SelectError> for PlannerError {
     fn from(e: lazy::SelectError) -> Self {
-        PlannerError::Evaluator(e.to_string())
+        PlannerError::Evaluator {
+            what: String::new(),
+            source: Some(e.into()),
+        }
     }
 }
 
@@ -70,7 +73,7 @@ fn check_time(step: &'static str, what: &str, value: f64) -> Result<(), PlannerE
     } else {
         Err(PlannerError::Executor {
             step,
-            source: ExecError::InvalidRequest(format!(
+            source: ExecError::invalid_request(format!(
                 "the executor reported {what} = {value} s; durations must be finite and >= 0"
             )),
         })
@@ -270,7 +273,7 @@ where
         if !feet.is_finite() {
             return Err(PlannerError::Executor {
                 step: "feet_pose",
-                source: ExecError::Localization(LocalizationError::Lost(format!(
+                source: ExecError::Localization(LocalizationError::lost(format!(
                     "feet pose ({}, {}, {}) is not finite",
                     feet.x, feet.y, feet.theta
                 ))),
@@ -302,7 +305,7 @@ where
         {
             return Err(PlannerError::Executor {
                 step: "body_regions",
-                source: ExecError::InvalidRequest(format!(
+                source: ExecError::invalid_request(format!(
                     "free region {r:?} has a non-finite value or a negative size"
                 )),
             });
@@ -413,7 +416,7 @@ where
         self.evaluator
             .bounds(&ctx, behavior, &self.candidates, &mut self.gains);
         if self.gains.len() != self.candidates.len() {
-            return Err(PlannerError::Evaluator(format!(
+            return Err(PlannerError::evaluator(format!(
                 "{} bounds for {} candidates",
                 self.gains.len(),
                 self.candidates.len()
@@ -642,7 +645,7 @@ where
                 if let ExecError::Stopped(_) = &e {
                     it.end = Some(Termination::RobotFault {
                         error: text,
-                        fall: matches!(e.cause(), ExecError::Fall(_)),
+                        fall: matches!(e.cause(), ExecError::Fall { .. }),
                     });
                 } else if state.consecutive_failures > self.config.max_consecutive_failures {
                     it.end = Some(Termination::TooManyFailures { last_error: text });
@@ -673,7 +676,7 @@ where
         );
         match gains.as_slice() {
             [g] if g.is_finite() && *g >= 0.0 => Ok(*g + 0.0),
-            other => Err(PlannerError::Evaluator(format!(
+            other => Err(PlannerError::evaluator(format!(
                 "re-scoring the chosen view after its observation gave {other:?} (one finite gain >= 0 expected)"
             ))),
         }

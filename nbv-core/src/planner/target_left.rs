@@ -99,7 +99,7 @@ where
         self.evaluator
             .bounds(&ctx, Behavior::Target, &views, &mut bounds);
         if bounds.len() != views.len() {
-            return Err(PlannerError::Evaluator(format!(
+            return Err(PlannerError::evaluator(format!(
                 "{} bounds for {} TARGET views",
                 bounds.len(),
                 views.len()

@@ -158,9 +158,10 @@ impl VolumeMap for FakeMap {
             .push(regions.clone());
         let n = self.ground_calls.fetch_add(1, Ordering::Relaxed);
         if self.ground_fail_at == Some(n) {
-            return Err(MapError::InvalidParameter(format!(
-                "scripted ground map failure at call {n}"
-            )));
+            return Err(MapError::invalid_parameter(
+                "ground map parameters",
+                format!("scripted ground map failure at call {n}"),
+            ));
         }
         let g = Grid2D::filled(Point2::new(-5.0, -5.0), p.cell, 4, 4, false)
             .map_err(MapError::InvalidFrame)?;
@@ -453,7 +454,7 @@ impl<M: VolumeMap> MotionExecutor<M> for FakeExec {
     ) -> Result<PlanAttempt<Candidate>, ExecError> {
         let n = self.checked.len();
         if self.plan_fail_at == Some(n) {
-            return Err(ExecError::Communication("scripted plan failure".into()));
+            return Err(ExecError::communication("scripted plan failure"));
         }
         let id = id_of(candidate);
         self.checked.push(id);
@@ -519,8 +520,8 @@ impl<M: VolumeMap> MotionExecutor<M> for FakeExec {
         let n = self.feet_calls.get();
         self.feet_calls.set(n + 1);
         if self.feet_fail_at == Some(n) {
-            return Err(ExecError::Localization(nbv_core::LocalizationError::Lost(
-                "scripted localization loss".into(),
+            return Err(ExecError::Localization(nbv_core::LocalizationError::lost(
+                "scripted localization loss",
             )));
         }
         Ok(self.feet_override.unwrap_or(self.feet))

@@ -85,9 +85,9 @@ fn check_frame_size(
 ) -> Result<(), ExecError> {
     intrinsics
         .validate()
-        .map_err(|e| ExecError::InvalidRequest(format!("depth intrinsics: {e}")))?;
+        .map_err(|e| ExecError::invalid_request_from("depth intrinsics", e))?;
     if (width, height) != (intrinsics.width, intrinsics.height) {
-        return Err(ExecError::InvalidRequest(format!(
+        return Err(ExecError::invalid_request(format!(
             "{what} is {width}x{height}, the depth intrinsics are {}x{}",
             intrinsics.width, intrinsics.height
         )));
@@ -100,7 +100,7 @@ fn check_frame_size(
 impl DepthSource for TumDepthPlayback {
     fn capture(&mut self) -> Result<(DepthImage, CameraIntrinsics), ExecError> {
         self.next_frame()
-            .map_err(|e| ExecError::InvalidRequest(e.to_string()))
+            .map_err(|e| ExecError::invalid_request_from("", e))
     }
 
     /// The intrinsics, then [`TumDepthPlayback::check_frames`]: every
@@ -108,9 +108,9 @@ impl DepthSource for TumDepthPlayback {
     fn check(&mut self) -> Result<(), ExecError> {
         self.intrinsics
             .validate()
-            .map_err(|e| ExecError::InvalidRequest(format!("depth intrinsics: {e}")))?;
+            .map_err(|e| ExecError::invalid_request_from("depth intrinsics", e))?;
         self.check_frames()
-            .map_err(|e| ExecError::InvalidRequest(e.to_string()))
+            .map_err(|e| ExecError::invalid_request_from("", e))
     }
 }
 
@@ -182,7 +182,7 @@ impl NaoqiConfig {
     /// finite. [`NaoqiExecutor::new`] calls it before talking to the robot.
     pub fn validate(&self) -> Result<(), ExecError> {
         let bad = |what: &str, v: f64, want: &str| {
-            Err(ExecError::InvalidRequest(format!(
+            Err(ExecError::invalid_request(format!(
                 "NaoqiConfig::{what} must be {want}, got {v}"
             )))
         };
@@ -230,18 +230,18 @@ fn exec_err(e: QiError) -> ExecError {
         },
         QiError::SignatureMismatch { .. }
         | QiError::NoSuchMethod { .. }
-        | QiError::NoSuchService { .. } => ExecError::InvalidRequest(e.to_string()),
-        e => ExecError::Communication(e.to_string()),
+        | QiError::NoSuchService { .. } => ExecError::invalid_request_from("", e),
+        e => ExecError::communication_from("", e),
     }
 }
 
 fn floats(v: &Value, what: &str) -> Result<Vec<f64>, ExecError> {
     v.as_slice()
-        .ok_or_else(|| ExecError::Communication(format!("{what} did not return a list")))?
+        .ok_or_else(|| ExecError::communication(format!("{what} did not return a list")))?
         .iter()
         .map(|x| {
             x.as_f64()
-                .ok_or_else(|| ExecError::Communication(format!("{what} returned a non-number")))
+                .ok_or_else(|| ExecError::communication(format!("{what} returned a non-number")))
         })
         .collect()
 }
@@ -295,7 +295,7 @@ impl NaoqiOdometry {
         let p = floats(&v, "ALMotion.getRobotPosition")?;
         match p.as_slice() {
             [x, y, t, ..] if p.iter().all(|v| v.is_finite()) => Ok(FeetPose::new(*x, *y, *t)),
-            _ => Err(ExecError::Communication(format!(
+            _ => Err(ExecError::communication(format!(
                 "ALMotion.getRobotPosition returned {p:?}, expected [x, y, theta]"
             ))),
         }
@@ -320,7 +320,7 @@ impl NaoqiOdometry {
             .map_err(exec_err)?;
         let q = floats(&v, "ALMotion.getAngles")?;
         if q.len() != self.joint_names.len() {
-            return Err(ExecError::Communication(format!(
+            return Err(ExecError::communication(format!(
                 "ALMotion.getAngles returned {} angles for {} joints",
                 q.len(),
                 self.joint_names.len()
@@ -332,10 +332,7 @@ impl NaoqiOdometry {
 
 impl Localizer for NaoqiOdometry {
     fn sensor_pose(&self, stamp: Stamp) -> Result<Isometry3<f64>, LocalizationError> {
-        let unavailable = |e: ExecError| LocalizationError::Unavailable {
-            stamp,
-            reason: e.to_string(),
-        };
+        let unavailable = |e: ExecError| LocalizationError::unavailable_from(stamp, e);
         let feet = self.feet().map_err(unavailable)?;
         let q = self.joint_angles().map_err(unavailable)?;
         let standing = self.model.standing();
@@ -346,15 +343,11 @@ impl Localizer for NaoqiOdometry {
         let mut ws = self.ws.lock().unwrap_or_else(|p| p.into_inner());
         self.model
             .camera_pose(&config, &mut ws)
-            .map_err(|e| LocalizationError::Unavailable {
-                stamp,
-                reason: e.to_string(),
-            })
+            .map_err(|e| LocalizationError::unavailable_from(stamp, e))
     }
 
     fn feet_pose(&self) -> Result<FeetPose, LocalizationError> {
-        self.feet()
-            .map_err(|e| LocalizationError::Lost(e.to_string()))
+        self.feet().map_err(LocalizationError::lost_from)
     }
 }
 
@@ -460,7 +453,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
     ) -> Result<Self, ExecError> {
         config.validate()?;
         if !start.is_finite() {
-            return Err(ExecError::InvalidRequest(format!(
+            return Err(ExecError::invalid_request(format!(
                 "start feet pose ({}, {}, {}) is not finite",
                 start.x, start.y, start.theta
             )));
@@ -598,32 +591,35 @@ impl<D: DepthSource> NaoqiExecutor<D> {
         );
         let lost =
             e.is_disconnect() || matches!(e, QiError::Timeout { .. } | QiError::Canceled { .. });
-        let text = e.to_string();
-        let err = exec_err(e);
+        let says_fall = e.to_string().to_ascii_lowercase().contains("fall");
         let stopped = self.stop_motion();
         if lost {
-            return self.fail(err);
+            return self.fail(exec_err(e));
         }
-        if text.to_ascii_lowercase().contains("fall") || self.lying() {
-            return self.fail(ExecError::Fall(format!("{target}: {text}")));
+        if says_fall || self.lying() {
+            return self.fail(ExecError::fall_from(target, e));
         }
         if let Err(s) = stopped {
-            return self.fail(ExecError::Communication(format!(
-                "{target} failed ({text}) and the motion could not be stopped: {s}"
-            )));
+            return self.fail(ExecError::communication_from(
+                format!("{target} failed and the motion could not be stopped ({s})"),
+                e,
+            ));
         }
         // refused (collision protection, a joint refused): back to standing
         self.posture_now = None;
         match self.go_to_posture_raw("StandInit") {
-            Ok(true) => ExecError::Other(format!(
-                "{target} refused: {text}; the motion was stopped and the robot stands again"
+            Ok(true) => ExecError::other_from(
+                format!("{target} refused; the motion was stopped and the robot stands again"),
+                e,
+            ),
+            Ok(false) => self.fail(ExecError::fall_from(
+                format!("{target} refused and the robot could not stand again"),
+                e,
             )),
-            Ok(false) => self.fail(ExecError::Fall(format!(
-                "{target} refused ({text}) and the robot could not stand again"
-            ))),
-            Err(s) => self.fail(ExecError::Communication(format!(
-                "{target} refused ({text}) and standing again failed: {s}"
-            ))),
+            Err(s) => self.fail(ExecError::communication_from(
+                format!("{target} refused and standing again failed ({s})"),
+                e,
+            )),
         }
     }
 
@@ -670,8 +666,8 @@ impl<D: DepthSource> NaoqiExecutor<D> {
             self.timeout(10.0),
         )?;
         if ok.as_bool() != Some(true) {
-            return Err(self.fail(ExecError::Fall(
-                "ALRobotPosture.goToPosture(StandInit) failed".into(),
+            return Err(self.fail(ExecError::fall(
+                "ALRobotPosture.goToPosture(StandInit) failed",
             )));
         }
         Ok(())
@@ -696,12 +692,13 @@ impl<D: DepthSource> NaoqiExecutor<D> {
             self.motion
                 .call_with_timeout("robotIsWakeUp", &[], t)
                 .map_err(|e| {
-                    ExecError::Communication(format!(
-                        "the robot does not answer, not set to a safe posture: {e}"
-                    ))
+                    ExecError::communication_from(
+                        "the robot does not answer, not set to a safe posture",
+                        e,
+                    )
                 })?;
         }
-        let fell = matches!(self.fault, Some(ExecError::Fall(_))) || self.lying();
+        let fell = matches!(self.fault, Some(ExecError::Fall { .. })) || self.lying();
         if !fell {
             match self.go_to_posture_raw("Crouch") {
                 Ok(true) => {}
@@ -711,7 +708,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
         }
         self.motion
             .call_with_timeout("rest", &[], self.timeout(10.0))
-            .map_err(|e| ExecError::Communication(format!("ALMotion.rest failed: {e}")))?;
+            .map_err(|e| ExecError::communication_from("ALMotion.rest failed", e))?;
         Ok(())
     }
 
@@ -719,7 +716,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
     fn feet_now(&mut self) -> Result<FeetPose, ExecError> {
         match self.odometry.feet() {
             Ok(f) => Ok(f),
-            Err(e @ (ExecError::Communication(_) | ExecError::Timeout { .. })) => {
+            Err(e @ (ExecError::Communication { .. } | ExecError::Timeout { .. })) => {
                 let _ = self.stop_motion();
                 Err(self.fail(e))
             }
@@ -740,7 +737,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
     ) -> Result<f64, ExecError> {
         for (name, a) in names.iter().zip(&angles) {
             let Some(j) = self.model.robot.joint_index(name) else {
-                return Err(ExecError::InvalidRequest(format!(
+                return Err(ExecError::invalid_request(format!(
                     "{what}: joint {name} is not in the model"
                 )));
             };
@@ -751,7 +748,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
                 .enumerate()
                 .find(|(_, v)| !(v.is_finite() && l.contains(**v, nbv_kin::LIMIT_TOLERANCE)))
             {
-                return Err(ExecError::InvalidRequest(format!(
+                return Err(ExecError::invalid_request(format!(
                     "{what}: joint {name} at {v:.6} rad (keyframe {k}) is outside its limits [{lo:.6}, {hi:.6}]; nothing was sent"
                 )));
             }
@@ -826,7 +823,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
         for &k in &order {
             for (j, a) in angles.iter_mut().enumerate() {
                 a.push(prim.samples[k].get(j).copied().ok_or_else(|| {
-                    ExecError::InvalidRequest(format!(
+                    ExecError::invalid_request(format!(
                         "primitive {:?} sample {k} lacks joint {j}",
                         prim.id
                     ))
@@ -938,7 +935,7 @@ impl<D: DepthSource> NaoqiExecutor<D> {
         sink: &mut dyn FnMut(DepthFrame),
     ) -> Result<(), ExecError> {
         let (Some(q_end), Some(base_end)) = (prim.samples.last(), prim.base_in_feet.last()) else {
-            return Err(ExecError::InvalidRequest(format!(
+            return Err(ExecError::invalid_request(format!(
                 "primitive {:?} has no samples",
                 prim.id
             )));
@@ -1029,7 +1026,7 @@ impl<M: VolumeMap + ?Sized, D: DepthSource> MotionExecutor<M> for NaoqiExecutor<
 
     fn execute(&mut self, plan: &NaoPlan) -> Result<ExecutionReport, ExecError> {
         let prim = self.library.get(plan.primitive).cloned().ok_or_else(|| {
-            ExecError::InvalidRequest(format!(
+            ExecError::invalid_request(format!(
                 "primitive {:?} is not in the library",
                 plan.primitive
             ))
@@ -1060,7 +1057,7 @@ impl<M: VolumeMap + ?Sized, D: DepthSource> MotionExecutor<M> for NaoqiExecutor<
                 let feet = self.feet_now()?;
                 let mut p =
                     MovementPrimitive::clone(self.library.standard.first().ok_or_else(|| {
-                        ExecError::InvalidRequest("the library has no standard primitive".into())
+                        ExecError::invalid_request("the library has no standard primitive")
                     })?);
                 p.samples = vec![standing.q.clone()];
                 p.base_in_feet = vec![standing.base];
@@ -1170,7 +1167,9 @@ mod tests {
         ];
         for (c, field) in cases {
             match c.validate() {
-                Err(ExecError::InvalidRequest(m)) => assert!(m.contains(field), "{m}"),
+                Err(ExecError::InvalidRequest { what, source: None }) => {
+                    assert!(what.contains(field), "{what}")
+                }
                 other => panic!("{field}: {other:?}"),
             }
         }
