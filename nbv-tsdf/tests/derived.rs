@@ -118,6 +118,21 @@ fn random_region(rng: &mut StdRng, b: &Aabb) -> FreeRegion {
     }
 }
 
+/// The same map, or the same error (`MapError` has no `PartialEq`: its
+/// causes have none; their `Debug` shows every field).
+#[track_caller]
+fn assert_same_result<T: PartialEq + std::fmt::Debug>(
+    a: &Result<T, nbv_core::MapError>,
+    b: &Result<T, nbv_core::MapError>,
+    what: &str,
+) {
+    match (a, b) {
+        (Ok(x), Ok(y)) => assert_eq!(x, y, "{what}"),
+        (Err(x), Err(y)) => assert_eq!(format!("{x:?}"), format!("{y:?}"), "{what}"),
+        _ => panic!("{what}: {a:?} vs {b:?}"),
+    }
+}
+
 /// Every derived map of `map` under `p` and `regions`, and the unknown
 /// count and cover of `sphere`, by the override and by the provided
 /// version.
@@ -125,9 +140,17 @@ fn assert_same(map: &TsdfVolume, p: &GroundMapParams, regions: &RobotRegions, sp
     let slow = Provided(map);
     assert_eq!(slow.voxel_dims(), map.dims());
     let g = map.ground_maps(p, regions);
-    assert_eq!(g, slow.ground_maps(p, regions), "M2D / MU / M2D^e, {p:?}");
+    assert_same_result(
+        &g,
+        &slow.ground_maps(p, regions),
+        &format!("M2D / MU / M2D^e, {p:?}"),
+    );
     let c = map.collision_grid(p, regions);
-    assert_eq!(c, slow.collision_grid(p, regions), "M'3D, {p:?}");
+    assert_same_result(
+        &c,
+        &slow.collision_grid(p, regions),
+        &format!("M'3D, {p:?}"),
+    );
     assert_eq!(
         map.unknown_in_sphere(sphere.center, sphere.radius),
         slow.unknown_in_sphere(sphere.center, sphere.radius),
@@ -218,8 +241,12 @@ fn overrides_and_provided_versions_agree_on_bad_input() {
     ] {
         let fast = map.ground_maps(&p, r);
         assert!(fast.is_err(), "{p:?}");
-        assert_eq!(fast, slow.ground_maps(&p, r));
-        assert_eq!(map.collision_grid(&p, r), slow.collision_grid(&p, r));
+        assert_same_result(&fast, &slow.ground_maps(&p, r), "ground maps");
+        assert_same_result(
+            &map.collision_grid(&p, r),
+            &slow.collision_grid(&p, r),
+            "collision grid",
+        );
     }
     for s in [
         Sphere {

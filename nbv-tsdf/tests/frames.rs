@@ -107,7 +107,7 @@ fn nan_pose_is_an_error_and_leaves_the_map_unchanged() {
             pose,
             ..good.clone()
         };
-        assert_eq!(map.integrate(&f), Err(MapError::NonFinitePose));
+        assert!(matches!(map.integrate(&f), Err(MapError::NonFinitePose)));
         assert!(map == base);
     }
     // A malformed image is an error too.
