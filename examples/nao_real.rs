@@ -144,6 +144,11 @@ struct Args {
     /// Bound on the NBV iterations.
     #[arg(long, value_name = "N", default_value_t = PlannerConfig::default().max_iterations)]
     max_iterations: usize,
+    /// EXPLORATION as the paper's listing: go on exploring until no
+    /// EXPLORATION view reaches g_th, also once no TARGET view is left
+    /// (`PlannerConfig::explore_only_for_target_views = false`).
+    #[arg(long)]
+    explore_all: bool,
     /// Timeout of one NAOqi call that is not a motion (motions get their
     /// duration plus a margin), seconds, > 0.
     #[arg(
@@ -445,6 +450,7 @@ fn run(a: Args) -> Result<(), Error> {
     let generator = NbvViewGenerator::new(target_views, exploration_views, ViewParams::default())?;
     let planner_config = PlannerConfig {
         max_iterations: a.max_iterations,
+        explore_only_for_target_views: !a.explore_all,
         ..PlannerConfig::default()
     };
     planner_config.validate()?;

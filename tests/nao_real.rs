@@ -161,7 +161,15 @@ fn a_fall_on_a_walk_ends_the_run_with_a_fault_and_the_outputs() {
         return;
     };
     fault_on_first_walk(&f.url, "fall");
-    let o = run(&exe, &f.url, &depth, &out, &["--max-iterations", "5"]);
+    // The rig's frames show no TARGET view worth a walk: explore as the
+    // paper's listing does, so that the robot walks.
+    let o = run(
+        &exe,
+        &f.url,
+        &depth,
+        &out,
+        &["--max-iterations", "5", "--explore-all"],
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("fault") && err.contains("fell"), "{err}");
@@ -183,7 +191,15 @@ fn a_killed_robot_ends_the_run_with_a_fault_and_the_outputs() {
         return;
     };
     fault_on_first_walk(&f.url, "crash");
-    let o = run(&exe, &f.url, &depth, &out, &["--max-iterations", "5"]);
+    // The rig's frames show no TARGET view worth a walk: explore as the
+    // paper's listing does, so that the robot walks.
+    let o = run(
+        &exe,
+        &f.url,
+        &depth,
+        &out,
+        &["--max-iterations", "5", "--explore-all"],
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(
@@ -228,7 +244,13 @@ fn a_recorded_run_reads_back_with_foxglove_mcap() {
         &f.url,
         &depth,
         &out,
-        &["--max-iterations", "3", "--record", mcap.to_str().unwrap()],
+        &[
+            "--max-iterations",
+            "3",
+            "--explore-all",
+            "--record",
+            mcap.to_str().unwrap(),
+        ],
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{err}");

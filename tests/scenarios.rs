@@ -346,11 +346,20 @@ impl nbv::core::GainEvaluator<nbv::tsdf::TsdfVolume> for Eager {
     ) {
         self.0.evaluate(ctx, behavior, views, gains);
     }
+    fn prospective_target(
+        &self,
+        ctx: &nbv::core::PlanningContext<'_, nbv::tsdf::TsdfVolume>,
+        views: &[nbv::core::Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        self.0.prospective_target(ctx, views, gains);
+    }
 }
 
 /// Lazy against eager EvaluatePoses on one scene: identical reports (checks,
-/// choices, gains, best gains, everything but wall times and the exact
-/// evaluation counts), and the lazy run never evaluates more.
+/// choices, gains, best gains, everything but wall times, the exact
+/// evaluation counts and what the check for TARGET views left scored before
+/// its answer), and the lazy run never evaluates more.
 /// `lazy` is the run with the paper's gain and its bounds (the default), made
 /// with `opts`.
 fn lazy_equals_eager(scene: &str, opts: &ScenarioOptions, lazy: &ScenarioRun) {
@@ -367,6 +376,14 @@ fn lazy_equals_eager(scene: &str, opts: &ScenarioOptions, lazy: &ScenarioRun) {
         for it in &mut r.iterations {
             it.evaluated_exactly = 0;
             it.bounded_only = 0;
+            // The check for TARGET views left scores in the order of the
+            // bounds and stops at the first view above g_th: what it scored
+            // depends on the bounds, what it found does not.
+            if let Some(left) = &mut it.target_views_left {
+                left.bounded_above = 0;
+                left.evaluated = 0;
+                left.best_gain = 0.0;
+            }
         }
         r
     };
