@@ -83,6 +83,11 @@ struct Args {
     /// Most NBV iterations [default: 30, `PlannerConfig::max_iterations`].
     #[arg(long)]
     max_iterations: Option<usize>,
+    /// EXPLORATION as the paper's listing: go on exploring until no
+    /// EXPLORATION view reaches g_th, also once no TARGET view is left
+    /// (`PlannerConfig::explore_only_for_target_views = false`).
+    #[arg(long)]
+    explore_all: bool,
     /// Go on with the run saved in this output directory (the `--out` of
     /// the run cut short), with the options it was started with (saved in
     /// `DIR/run.json`; options given here must be the same).
@@ -113,6 +118,9 @@ struct RunArgs {
     capture_scale: f64,
     gain_size: String,
     max_iterations: usize,
+    /// `--explore-all` (false in runs saved before it existed).
+    #[serde(default)]
+    explore_all: bool,
 }
 
 impl RunArgs {
@@ -147,6 +155,7 @@ impl RunArgs {
                 .max_iterations
                 .or(saved.as_ref().map(|r| r.max_iterations))
                 .unwrap_or(30),
+            explore_all: args.explore_all || saved.as_ref().is_some_and(|r| r.explore_all),
         })
     }
 }
@@ -259,6 +268,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
             ..ScenarioOptions::default()
         };
         opts.planner.max_iterations = run_args.max_iterations;
+        opts.planner.explore_only_for_target_views = !run_args.explore_all;
         let dir = out.join(m.name());
         std::fs::create_dir_all(&dir)?;
         let Some(run) = run_method(&args, &run_args, &setup, &opts, &dir, resuming)? else {

@@ -237,6 +237,25 @@ pub struct GroundMaps {
 }
 
 impl GroundMaps {
+    /// The cells known to be blocked: occupied in M2D and not unknown in MU
+    /// (an observed occupied voxel in `[z_min, z_max]`). A path through
+    /// unexplored space may cross every other cell; the EXPLORATION reach
+    /// (nbv-views' `ExplorationReach`) and the planner's check for TARGET
+    /// views left label the cells connected through them
+    /// ([`Connectivity`]).
+    pub fn known_blocked(&self) -> Grid2D<bool> {
+        let mut blocked = Grid2D::like(&self.m2d, false);
+        for ((b, &m), &u) in blocked
+            .data
+            .iter_mut()
+            .zip(&self.m2d.data)
+            .zip(&self.mu.data)
+        {
+            *b = m && !u;
+        }
+        blocked
+    }
+
     /// Builds M2D^e and the frontier (eq. 7) from M2D and MU.
     pub fn from_m2d_mu(m2d: Grid2D<bool>, mu: Grid2D<bool>, dilation: usize) -> Self {
         let m2d_e = m2d.dilated(dilation);

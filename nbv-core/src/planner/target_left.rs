@@ -47,7 +47,7 @@ use super::Planner;
 use crate::candidate::{Behavior, Candidate};
 use crate::error::PlannerError;
 use crate::geom::FeetPose;
-use crate::grid::{Connectivity, Grid2D, GroundMaps};
+use crate::grid::{Connectivity, GroundMaps};
 use crate::traits::{Fusion, GainEvaluator, MotionExecutor, ViewGenerator};
 use std::time::Instant;
 
@@ -58,16 +58,7 @@ const FIRST_BATCH: usize = 32;
 /// `ground` (item 2 of the module docs); none when the robot's own cell is
 /// blocked or outside the maps.
 pub(crate) fn retain_open(ground: &GroundMaps, feet: FeetPose, views: &mut Vec<Candidate>) {
-    let mut blocked = Grid2D::like(&ground.m2d, false);
-    for ((b, &m), &u) in blocked
-        .data
-        .iter_mut()
-        .zip(&ground.m2d.data)
-        .zip(&ground.mu.data)
-    {
-        *b = m && !u;
-    }
-    let conn = Connectivity::new(&blocked);
+    let conn = Connectivity::new(&ground.known_blocked());
     match conn.label_at(feet.x, feet.y) {
         Some(here) => views.retain(|c| conn.label_at(c.feet.x, c.feet.y) == Some(here)),
         None => views.clear(),

@@ -6,8 +6,8 @@ use crate::error::ViewsError;
 use nalgebra::{Isometry3, Point3};
 use nbv_core::geom::isometry_is_finite;
 use nbv_core::{
-    Aabb, Behavior, Candidate, Connectivity, FeetPose, GainEvaluator, Grid2D, GroundMaps,
-    PlanningContext, Poi, Ray, RayStop, Sphere, StopRule, VolumeMap,
+    Aabb, Behavior, Candidate, Connectivity, FeetPose, GainEvaluator, GroundMaps, PlanningContext,
+    Poi, Ray, RayStop, Sphere, StopRule, VolumeMap,
 };
 
 /// The gain of Section III-D: a ray through each pixel of the virtual depth
@@ -323,16 +323,7 @@ impl ExplorationReach {
     /// The reach of a robot with its feet at `feet` on `ground`. When the
     /// robot's cell is blocked or outside the maps, nothing matters.
     pub fn new(ground: &GroundMaps, feet: FeetPose) -> Self {
-        let mut blocked = Grid2D::like(&ground.m2d, false);
-        for ((b, &m), &u) in blocked
-            .data
-            .iter_mut()
-            .zip(&ground.m2d.data)
-            .zip(&ground.mu.data)
-        {
-            *b = m && !u;
-        }
-        let conn = Connectivity::new(&blocked);
+        let conn = Connectivity::new(&ground.known_blocked());
         let here = conn.label_at(feet.x, feet.y);
         Self { conn, here }
     }
