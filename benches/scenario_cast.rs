@@ -44,6 +44,14 @@ impl GainEvaluator<TsdfVolume> for &Keep {
         }
         self.gain.evaluate(ctx, behavior, views, gains);
     }
+    fn prospective_target(
+        &self,
+        ctx: &PlanningContext<'_, TsdfVolume>,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        self.gain.prospective_target(ctx, views, gains);
+    }
 }
 
 fn scenario_cast(c: &mut Criterion) {

@@ -533,6 +533,14 @@ impl nbv_core::GainEvaluator<nbv_tsdf::TsdfVolume> for Box<dyn DynGain> {
     ) {
         (**self).evaluate(ctx, behavior, views, gains)
     }
+    fn prospective_target(
+        &self,
+        ctx: &nbv_core::PlanningContext<'_, nbv_tsdf::TsdfVolume>,
+        views: &[nbv_core::Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        (**self).prospective_target(ctx, views, gains)
+    }
 }
 
 fn record(

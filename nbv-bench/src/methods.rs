@@ -102,6 +102,17 @@ impl<M: VolumeMap + ?Sized, E: GainEvaluator<M>> GainEvaluator<M> for RandomGain
             .collect();
         lift(gains, &score, self.threshold);
     }
+
+    /// The inner evaluator's: whether a TARGET view could still be worth
+    /// going to does not depend on how this method ranks the views.
+    fn prospective_target(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        self.inner.prospective_target(ctx, views, gains);
+    }
 }
 
 /// Weight of one surface sample in the oracle's gain: larger than any gain
@@ -292,6 +303,17 @@ impl<M: VolumeMap + ?Sized, E: GainEvaluator<M>> GainEvaluator<M> for OracleGain
             *g = self.gain_of(*g, s, behavior);
         }
     }
+
+    /// The inner (paper) evaluator's, as for the random method: the oracle
+    /// ranks the views, it does not decide when exploring has a purpose.
+    fn prospective_target(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        self.inner.prospective_target(ctx, views, gains);
+    }
 }
 
 /// Ground truth of the map at one point of a run.
@@ -358,5 +380,14 @@ impl<M: VolumeMap + ?Sized, E: GainEvaluator<M>> GainEvaluator<M> for Measured<E
             }
         }
         self.inner.evaluate(ctx, behavior, views, gains);
+    }
+
+    fn prospective_target(
+        &self,
+        ctx: &PlanningContext<'_, M>,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        self.inner.prospective_target(ctx, views, gains);
     }
 }

@@ -136,3 +136,80 @@ fn the_rule_ranks_true_gain_first_then_the_paper_gain() {
     assert!(o.gain_of(2e5, 0.0, Behavior::Target) > t);
     assert_eq!(o.gain_of(1e5, 0.0, Behavior::Exploration), 1e5);
 }
+
+/// An evaluator whose prospective TARGET score (7) differs from its gains (1).
+struct Marked;
+
+impl nbv_core::GainEvaluator<TsdfVolume> for Marked {
+    fn evaluate(
+        &self,
+        _ctx: &nbv_core::PlanningContext<'_, TsdfVolume>,
+        _behavior: Behavior,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        gains.clear();
+        gains.resize(views.len(), 1.0);
+    }
+    fn prospective_target(
+        &self,
+        _ctx: &nbv_core::PlanningContext<'_, TsdfVolume>,
+        views: &[Candidate],
+        gains: &mut Vec<f64>,
+    ) {
+        gains.clear();
+        gains.resize(views.len(), 7.0);
+    }
+}
+
+#[test]
+fn every_method_forwards_the_prospective_target_score() {
+    // The planner's check for TARGET views left scores with
+    // `prospective_target`; a wrapper that left it to the provided method
+    // would score the check with the plain TARGET gain (here 1, not 7).
+    use nbv_bench::methods::{Measured, RandomGain};
+    use nbv_bench::DynGain;
+    use nbv_core::{GainEvaluator, GroundMapParams, PlanningContext, RobotRegions, VolumeMap};
+    let s = scene(false);
+    let map = empty_map(&s);
+    let world = Arc::new(World::new(&s).expect("world"));
+    let truth = Arc::new(PoiTruth::new(&world, s.poi, E, s.volume.min));
+    let params = GroundMapParams::default();
+    let none = RobotRegions::none();
+    let ground = map.ground_maps(&params, &none).expect("ground");
+    let collision = map.collision_grid(&params, &none).expect("collision");
+    let ctx = PlanningContext {
+        map: &map,
+        poi: &s.poi,
+        feet: FeetPose::new(0.0, -1.0, 0.0),
+        ground: &ground,
+        collision: &collision,
+        ground_params: &params,
+        regions: &none,
+    };
+    let views = [view(Point3::new(0.0, -1.0, 0.5), s.poi.center)];
+    let cam = s.sensor.intrinsics.scaled(80, 60);
+    let methods: Vec<(&str, Box<dyn DynGain>)> = vec![
+        ("random", Box::new(RandomGain::new(Marked, G_TH, 1))),
+        (
+            "oracle",
+            Box::new(OracleGain::new(
+                Marked,
+                G_TH,
+                world.clone(),
+                truth.clone(),
+                cam,
+                1000,
+            )),
+        ),
+        (
+            "measured",
+            Box::new(Measured::new(Marked, truth.clone(), Default::default())),
+        ),
+    ];
+    for (name, m) in &methods {
+        let mut g = Vec::new();
+        m.prospective_target(&ctx, &views, &mut g);
+        assert_eq!(g, vec![7.0], "{name}");
+    }
+}

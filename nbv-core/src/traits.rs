@@ -279,7 +279,11 @@ pub trait GainEvaluator<M: VolumeMap + ?Sized> {
     /// view's TARGET bound ([`Self::bounds`]); must not depend on the
     /// number of threads.
     ///
-    /// The provided method gives the TARGET gains of [`Self::evaluate`].
+    /// The provided method gives the TARGET gains of [`Self::evaluate`]. An
+    /// evaluator that wraps another (to log, to re-rank) must forward this
+    /// method as it forwards `evaluate`: left to the provided one, the
+    /// wrapper scores the check with the inner evaluator's plain TARGET
+    /// gains, and a run can end where the inner evaluator would go on.
     fn prospective_target(
         &self,
         ctx: &PlanningContext<'_, M>,
