@@ -143,6 +143,45 @@ enum Next {
     Exhausted,
 }
 
+/// Every bound must be `>= 0` or `+inf`, not NaN.
+pub(crate) fn check_bounds(bounds: &[f64]) -> Result<(), SelectError> {
+    match bounds.iter().position(|b| b.is_nan() || *b < 0.0) {
+        Some(index) => Err(SelectError::InvalidBound {
+            index,
+            bound: bounds[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// `gains[k]`, the exact gain of candidate `indices[k]`, must be one per
+/// index, finite, `>= 0` and at most its bound `bounds[indices[k]]`.
+pub(crate) fn check_exact(
+    indices: &[usize],
+    gains: &[f64],
+    bounds: &[f64],
+) -> Result<(), SelectError> {
+    if gains.len() != indices.len() {
+        return Err(SelectError::GainCount {
+            expected: indices.len(),
+            got: gains.len(),
+        });
+    }
+    for (&index, &g) in indices.iter().zip(gains) {
+        if !g.is_finite() || g < 0.0 {
+            return Err(SelectError::InvalidGain { index, gain: g });
+        }
+        if g > bounds[index] {
+            return Err(SelectError::Inadmissible {
+                index,
+                gain: g,
+                bound: bounds[index],
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Lines 11-20 with lazy gains: see the module docs.
 ///
 /// - `bounds`: one admissible upper bound per candidate, `>= 0`, `+inf`
@@ -169,13 +208,7 @@ pub fn select<P, E: From<SelectError>>(
     check: impl FnMut(usize, f64) -> Result<Option<P>, E>,
 ) -> Result<Selection<P>, E> {
     let n = bounds.len();
-    if let Some(index) = bounds.iter().position(|b| b.is_nan() || *b < 0.0) {
-        return Err(SelectError::InvalidBound {
-            index,
-            bound: bounds[index],
-        }
-        .into());
-    }
+    check_bounds(bounds)?;
     let mut st = State {
         gains: bounds.iter().map(|b| b + 0.0).collect(),
         exact: vec![false; n],
@@ -408,27 +441,10 @@ impl State {
         }
         self.out.clear();
         exact(&self.indices, &mut self.out)?;
-        if self.out.len() != self.indices.len() {
-            return Err(SelectError::GainCount {
-                expected: self.indices.len(),
-                got: self.out.len(),
-            }
-            .into());
-        }
+        // `gains` still holds the bounds of the candidates just evaluated.
+        check_exact(&self.indices, &self.out, &self.gains)?;
         for (&index, &g) in self.indices.iter().zip(&self.out) {
-            if !g.is_finite() || g < 0.0 {
-                return Err(SelectError::InvalidGain { index, gain: g }.into());
-            }
             let g = g + 0.0;
-            let bound = self.gains[index];
-            if g > bound {
-                return Err(SelectError::Inadmissible {
-                    index,
-                    gain: g,
-                    bound,
-                }
-                .into());
-            }
             self.gains[index] = g;
             self.exact[index] = true;
             self.evaluated += 1;

@@ -97,13 +97,7 @@ where
             )));
         }
         let g_th = self.config.gain_threshold;
-        if let Some(index) = bounds.iter().position(|b| b.is_nan() || *b < 0.0) {
-            return Err(lazy::SelectError::InvalidBound {
-                index,
-                bound: bounds[index],
-            }
-            .into());
-        }
+        lazy::check_bounds(&bounds)?;
         // Views that may reach g_th, by decreasing bound (then index).
         let mut order: Vec<usize> = (0..open).filter(|&i| bounds[i] >= g_th).collect();
         order.sort_by(|&a, &b| bounds[b].total_cmp(&bounds[a]).then(a.cmp(&b)));
@@ -119,25 +113,8 @@ where
             batch.clear();
             batch.extend(now.iter().map(|&i| views[i]));
             self.evaluator.prospective_target(&ctx, &batch, &mut scores);
-            if scores.len() != batch.len() {
-                return Err(lazy::SelectError::GainCount {
-                    expected: batch.len(),
-                    got: scores.len(),
-                }
-                .into());
-            }
-            for (&index, &g) in now.iter().zip(&scores) {
-                if !g.is_finite() || g < 0.0 {
-                    return Err(lazy::SelectError::InvalidGain { index, gain: g }.into());
-                }
-                if g > bounds[index] {
-                    return Err(lazy::SelectError::Inadmissible {
-                        index,
-                        gain: g,
-                        bound: bounds[index],
-                    }
-                    .into());
-                }
+            lazy::check_exact(now, &scores, &bounds)?;
+            for &g in &scores {
                 best_gain = best_gain.max(g + 0.0);
                 found |= g >= g_th;
             }
