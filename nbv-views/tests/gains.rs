@@ -3,11 +3,11 @@
 #![allow(clippy::unwrap_used)]
 mod common;
 
-use common::{aabb, look_at, view_along_x};
+use common::{aabb, look_at, view_along_x, ContextMaps};
 use nbv_core::nalgebra::{Point3, Vector3};
 use nbv_core::{
-    Behavior, Candidate, FeetPose, GainEvaluator, GroundMapParams, PlanningContext, PrimitiveId,
-    RayStop, Sphere, StopRule, VolumeMap, VoxelState,
+    Behavior, Candidate, FeetPose, GainEvaluator, PrimitiveId, RayStop, Sphere, StopRule,
+    VolumeMap, VoxelState,
 };
 use nbv_views::{
     DenseStateMap, GainConfig, OcclusionAwareGain, PerRayGain, RayCastGain, RaySample,
@@ -190,22 +190,8 @@ fn target_culling_by_the_unknown_cover_changes_no_gain() {
 }
 
 fn eval_all(map: &DenseStateMap, poi: &Sphere, b: Behavior) -> Vec<Vec<f64>> {
-    let params = GroundMapParams::default();
-    let ground = map
-        .ground_maps(&params, &nbv_core::RobotRegions::none())
-        .unwrap();
-    let collision = map
-        .collision_grid(&params, &nbv_core::RobotRegions::none())
-        .unwrap();
-    let ctx = PlanningContext {
-        map,
-        poi,
-        feet: FeetPose::new(0.0, 0.0, 0.0),
-        ground: &ground,
-        collision: &collision,
-        ground_params: &params,
-        regions: &nbv_core::RobotRegions::none(),
-    };
+    let maps = ContextMaps::of(map);
+    let ctx = maps.context(map, poi, FeetPose::new(0.0, 0.0, 0.0));
     let views = candidates();
     let cfg = GainConfig {
         width: 64,
@@ -399,22 +385,8 @@ fn exploration_counts_only_unknown_space_the_robot_can_reach() {
         aim: Point3::new(1.6, 0.0, 0.7),
     };
     let evaluate = |map: &DenseStateMap| {
-        let params = GroundMapParams::default();
-        let ground = map
-            .ground_maps(&params, &nbv_core::RobotRegions::none())
-            .unwrap();
-        let collision = map
-            .collision_grid(&params, &nbv_core::RobotRegions::none())
-            .unwrap();
-        let ctx = PlanningContext {
-            map,
-            poi: &poi,
-            feet: FeetPose::new(0.0, 0.0, 0.0),
-            ground: &ground,
-            collision: &collision,
-            ground_params: &params,
-            regions: &nbv_core::RobotRegions::none(),
-        };
+        let maps = ContextMaps::of(map);
+        let ctx = maps.context(map, &poi, FeetPose::new(0.0, 0.0, 0.0));
         let mut g = Vec::new();
         gain.evaluate(
             &ctx,
@@ -473,22 +445,8 @@ fn varied_views(poi: &Sphere, n: usize) -> Vec<Candidate> {
 #[test]
 fn target_bounds_are_admissible_and_informative() {
     fn check<M: VolumeMap>(map: &M, poi: &Sphere, what: &str) {
-        let params = GroundMapParams::default();
-        let ground = map
-            .ground_maps(&params, &nbv_core::RobotRegions::none())
-            .unwrap();
-        let collision = map
-            .collision_grid(&params, &nbv_core::RobotRegions::none())
-            .unwrap();
-        let ctx = PlanningContext {
-            map,
-            poi,
-            feet: FeetPose::new(0.0, 0.0, 0.0),
-            ground: &ground,
-            collision: &collision,
-            ground_params: &params,
-            regions: &nbv_core::RobotRegions::none(),
-        };
+        let maps = ContextMaps::of(map);
+        let ctx = maps.context(map, poi, FeetPose::new(0.0, 0.0, 0.0));
         let cfg = GainConfig {
             width: 64,
             height: 48,
@@ -586,22 +544,8 @@ fn exploration_bounds_are_admissible_and_informative() {
                 }
             }
         }
-        let params = GroundMapParams::default();
-        let ground = tsdf
-            .ground_maps(&params, &nbv_core::RobotRegions::none())
-            .unwrap();
-        let collision = tsdf
-            .collision_grid(&params, &nbv_core::RobotRegions::none())
-            .unwrap();
-        let ctx = PlanningContext {
-            map: &tsdf,
-            poi: &poi,
-            feet: FeetPose::new(1.0, 0.0, 0.0),
-            ground: &ground,
-            collision: &collision,
-            ground_params: &params,
-            regions: &nbv_core::RobotRegions::none(),
-        };
+        let maps = ContextMaps::of(&tsdf);
+        let ctx = maps.context(&tsdf, &poi, FeetPose::new(1.0, 0.0, 0.0));
         let cfg = GainConfig {
             width: 64,
             height: 48,

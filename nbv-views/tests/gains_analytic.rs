@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used)]
 mod common;
 
-use common::{aabb, look_at, view_along_x};
+use common::{aabb, look_at, view_along_x, ContextMaps};
 use nbv_core::nalgebra::{Point3, Vector3};
 use nbv_core::{Behavior, Sphere, VoxelState};
 use nbv_views::{
@@ -282,9 +282,7 @@ fn the_prospective_target_score_leaves_near_unknown_space_to_be_seen() {
     // so the view keeps the gain it has without the slab; a known surface
     // there hides the ball for good. Every score lies between the TARGET
     // gain and its bound.
-    use nbv_core::{
-        Candidate, FeetPose, GainEvaluator, GroundMapParams, PlanningContext, VolumeMap,
-    };
+    use nbv_core::{Candidate, FeetPose, GainEvaluator};
     let poi = Sphere {
         center: Point3::new(1.2, 0.0, 0.0),
         radius: 0.25,
@@ -302,19 +300,8 @@ fn the_prospective_target_score_leaves_near_unknown_space_to_be_seen() {
         aim: poi.center,
     };
     let score = |map: &DenseStateMap| {
-        let params = GroundMapParams::default();
-        let none = nbv_core::RobotRegions::none();
-        let ground = map.ground_maps(&params, &none).unwrap();
-        let collision = map.collision_grid(&params, &none).unwrap();
-        let ctx = PlanningContext {
-            map,
-            poi: &poi,
-            feet: FeetPose::new(0.0, 0.0, 0.0),
-            ground: &ground,
-            collision: &collision,
-            ground_params: &params,
-            regions: &none,
-        };
+        let maps = ContextMaps::of(map);
+        let ctx = maps.context(map, &poi, FeetPose::new(0.0, 0.0, 0.0));
         let views = [view];
         let (mut t, mut p, mut b) = (Vec::new(), Vec::new(), Vec::new());
         gain.evaluate(&ctx, Behavior::Target, &views, &mut t);

@@ -55,3 +55,46 @@ pub fn aabb(a: [f64; 3], b: [f64; 3]) -> Aabb {
 pub fn view_along_x() -> Isometry3<f64> {
     look_at(Point3::origin(), Point3::new(1.0, 0.0, 0.0))
 }
+
+/// The derived maps a planning context borrows, built from a map with the
+/// default ground-map parameters and no robot regions.
+pub struct ContextMaps {
+    pub params: nbv_core::GroundMapParams,
+    pub regions: nbv_core::RobotRegions,
+    pub ground: nbv_core::GroundMaps,
+    pub collision: nbv_core::VoxelGrid,
+}
+
+impl ContextMaps {
+    pub fn of<M: nbv_core::VolumeMap>(map: &M) -> Self {
+        let params = nbv_core::GroundMapParams::default();
+        let regions = nbv_core::RobotRegions::none();
+        let ground = map.ground_maps(&params, &regions).unwrap();
+        let collision = map.collision_grid(&params, &regions).unwrap();
+        Self {
+            params,
+            regions,
+            ground,
+            collision,
+        }
+    }
+
+    /// A planning context over `map` (the one these maps were built from)
+    /// with the feet at `feet`.
+    pub fn context<'a, M>(
+        &'a self,
+        map: &'a M,
+        poi: &'a nbv_core::Poi,
+        feet: nbv_core::FeetPose,
+    ) -> nbv_core::PlanningContext<'a, M> {
+        nbv_core::PlanningContext {
+            map,
+            poi,
+            feet,
+            ground: &self.ground,
+            collision: &self.collision,
+            ground_params: &self.params,
+            regions: &self.regions,
+        }
+    }
+}
