@@ -22,9 +22,12 @@
 //!
 //! A voxel belongs to a cell of a 2D map (or of M'3D) when its centre lies
 //! in the cell ([`Grid2D::cell_of`], [`VoxelGrid::cell_of`]), and counts when
-//! its centre's z lies in the closed `[z_min, z_max]`. The 2D maps cover the
-//! bounds' xy extent from `bounds.min`, M'3D also `[z_min, z_max]` from
-//! `z_min`, with cells of [`GroundMapParams::cell`]. Voxels that the
+//! its centre's z lies in the closed `[z_min, z_max]`, or, occupied, in the
+//! low-obstacle layer `[z_low, z_min)` ([`GroundMapParams::counts`]; the
+//! layer is this crate's addition to the paper, see
+//! [`GroundMapParams::z_low`]). The 2D maps cover the bounds' xy extent
+//! from `bounds.min`, M'3D also `[z_bottom, z_max]` from
+//! [`GroundMapParams::z_bottom`], with cells of [`GroundMapParams::cell`]. Voxels that the
 //! robot's regions free ([`RobotRegions::counts_as_empty`]) count as empty.
 //! Then a 2D cell is set in M2D when a counted voxel above it is unknown or
 //! occupied, and in MU when one is unknown and none is occupied; a cell of
@@ -126,11 +129,12 @@ pub fn plane_dims(bounds: &Aabb, cell: f64) -> Result<(usize, usize), MapError> 
     Ok((w as usize, h as usize))
 }
 
-/// Cells along x, y and z of M'3D over `bounds` and `[z_min, z_max]`;
-/// more than [`MAX_MAP_CELLS`] is a [`MapError::Memory`].
+/// Cells along x, y and z of M'3D over `bounds` and `[z_bottom, z_max]`
+/// ([`GroundMapParams::z_bottom`]); more than [`MAX_MAP_CELLS`] is a
+/// [`MapError::Memory`].
 pub fn collision_dims(bounds: &Aabb, p: &GroundMapParams) -> Result<[usize; 3], MapError> {
     let (w, h) = plane_dims(bounds, p.cell)?;
-    let nz = ((p.z_max - p.z_min) / p.cell - 1e-9).ceil().max(1.0) as usize;
+    let nz = ((p.z_max - p.z_bottom()) / p.cell - 1e-9).ceil().max(1.0) as usize;
     if w.saturating_mul(h).saturating_mul(nz) > MAX_MAP_CELLS {
         return Err(MapError::Memory(format!(
             "a collision grid of {w} x {h} x {nz} cells is too large"
@@ -139,9 +143,9 @@ pub fn collision_dims(bounds: &Aabb, p: &GroundMapParams) -> Result<[usize; 3], 
     Ok([w, h, nz])
 }
 
-/// Calls `f(voxel, centre, state)` for every voxel of `map` with its centre's
-/// z in `[z_min, z_max]` that is not empty and that `regions` do not free,
-/// in the order z, y, x (outermost first).
+/// Calls `f(centre, state)` for every voxel of `map` that counts
+/// ([`GroundMapParams::counts`]) and that `regions` do not free, in the
+/// order z, y, x (outermost first).
 fn for_each_counted<M: VolumeMap + ?Sized>(
     map: &M,
     p: &GroundMapParams,
@@ -149,7 +153,7 @@ fn for_each_counted<M: VolumeMap + ?Sized>(
     mut f: impl FnMut(Point3<f64>, VoxelState),
 ) -> Result<(), MapError> {
     let (origin, vs, dims) = (map.bounds().min, map.voxel_size(), map.voxel_dims());
-    let zr = center_range(origin.z, vs, dims[2], p.z_min, p.z_max);
+    let zr = center_range(origin.z, vs, dims[2], p.z_bottom(), p.z_max);
     let n = dims[0] as u128 * dims[1] as u128 * zr.len() as u128;
     if n > MAX_SCANNED_VOXELS {
         return Err(MapError::Memory(format!(
@@ -165,6 +169,9 @@ fn for_each_counted<M: VolumeMap + ?Sized>(
                     continue;
                 }
                 let c = voxel_center(&origin, vs, [i, j, k]);
+                if !p.counts(c.z, s) {
+                    continue;
+                }
                 if regions.counts_as_empty(&c, s == VoxelState::Unknown) {
                     continue;
                 }
@@ -217,7 +224,7 @@ pub fn collision_grid<M: VolumeMap + ?Sized>(
     check_inputs(p, regions)?;
     let b = map.bounds();
     let dims = collision_dims(&b, p)?;
-    let mut g = VoxelGrid::new(Point3::new(b.min.x, b.min.y, p.z_min), p.cell, dims)
+    let mut g = VoxelGrid::new(Point3::new(b.min.x, b.min.y, p.z_bottom()), p.cell, dims)
         .map_err(|e| MapError::invalid_parameter_from("ground map parameters", e))?;
     for_each_counted(map, p, regions, |c, _| {
         if let Some([i, j, k]) = g.cell_of(&c) {

@@ -188,6 +188,27 @@ pub struct GroundMapParams {
     pub z_max: f64,
     /// Dilation of M2D into M2D^e, cells (`r_e`, default 2).
     pub dilation: usize,
+    /// Lowest height of an *observed* obstacle that counts, metres (default
+    /// [`GroundMapParams::DEFAULT_Z_LOW`], 0.04; not in the paper).
+    ///
+    /// Table I's `z_min` of 0.15 m keeps the floor out of the maps, and with
+    /// it every obstacle lower than 15 cm: the footstep planner and the
+    /// walking check would walk the NAO's feet and shins (soles 0 to 0.05 m,
+    /// knees at about 0.2 m) into a 10 cm step or a stand. So an occupied
+    /// voxel whose centre lies in `[z_low, z_min)` also sets its cell of M2D
+    /// (and so M2D^e) and of M'3D; it is not unknown, so it does not set MU.
+    /// Unknown voxels in that layer do not count (as in the paper): the
+    /// floor next to a standing robot is seldom seen at this height, and
+    /// counting it would wall the robot in. An obstacle lower than `z_low`
+    /// (a cable, a door sill) stays invisible, as does one that was never
+    /// observed; the default lies above the TSDF's floor (occupied voxels
+    /// have their centre behind the observed surface, below z = 0, plus
+    /// depth noise of a few millimetres). On a real robot whose camera
+    /// height is off by more than a few centimetres the floor itself may
+    /// show in this layer; raise `z_low` there. `z_low >= z_min` turns the
+    /// layer off (the paper's maps).
+    #[serde(default = "GroundMapParams::default_z_low")]
+    pub z_low: f64,
 }
 
 impl Default for GroundMapParams {
@@ -197,13 +218,41 @@ impl Default for GroundMapParams {
             z_min: 0.15,
             z_max: 0.85,
             dilation: 2,
+            z_low: Self::DEFAULT_Z_LOW,
         }
     }
 }
 
 impl GroundMapParams {
-    /// Checks positive cell size and `z_min < z_max`, all finite. (The
-    /// robot's regions are checked by [`crate::RobotRegions::validate`].)
+    /// Default of [`GroundMapParams::z_low`], metres (0.04).
+    pub const DEFAULT_Z_LOW: f64 = 0.04;
+
+    fn default_z_low() -> f64 {
+        Self::DEFAULT_Z_LOW
+    }
+
+    /// The lowest voxel height any derived map reads, metres: `z_low` when
+    /// the low-obstacle layer is on (`z_low < z_min`), else `z_min`. M'3D
+    /// starts here.
+    pub fn z_bottom(&self) -> f64 {
+        self.z_low.min(self.z_min)
+    }
+
+    /// Whether a voxel whose centre lies at height `z` (metres) in state
+    /// `s` counts in the derived maps: unknown or occupied in `[z_min,
+    /// z_max]`, occupied in `[z_low, z_min)`.
+    #[inline]
+    pub fn counts(&self, z: f64, s: crate::VoxelState) -> bool {
+        match s {
+            crate::VoxelState::Empty => false,
+            crate::VoxelState::Unknown => z >= self.z_min && z <= self.z_max,
+            crate::VoxelState::Occupied => z >= self.z_bottom() && z <= self.z_max,
+        }
+    }
+
+    /// Checks positive cell size, `z_min < z_max` and a finite `z_low`.
+    /// (The robot's regions are checked by
+    /// [`crate::RobotRegions::validate`].)
     pub fn validate(&self) -> Result<(), CoreError> {
         if !self.cell.is_finite() || self.cell <= 0.0 {
             return Err(CoreError::OutOfRange {
@@ -219,6 +268,13 @@ impl GroundMapParams {
                 expected: "finite and < z_max",
             });
         }
+        if !self.z_low.is_finite() {
+            return Err(CoreError::OutOfRange {
+                what: "ground map z_low",
+                value: self.z_low,
+                expected: "finite (>= z_min turns the low-obstacle layer off)",
+            });
+        }
         Ok(())
     }
 }
@@ -226,7 +282,9 @@ impl GroundMapParams {
 /// The 2D maps of Section III-C and III-E, all with the same geometry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GroundMaps {
-    /// M2D: true where an unknown or occupied voxel with z in `[z_min, z_max]` lies above.
+    /// M2D: true where an unknown or occupied voxel with z in `[z_min,
+    /// z_max]`, or an occupied one in `[z_low, z_min)`, lies above
+    /// ([`GroundMapParams::counts`]).
     pub m2d: Grid2D<bool>,
     /// MU: true where such a voxel is unknown and none is occupied.
     pub mu: Grid2D<bool>,
@@ -238,7 +296,7 @@ pub struct GroundMaps {
 
 impl GroundMaps {
     /// The cells known to be blocked: occupied in M2D and not unknown in MU
-    /// (an observed occupied voxel in `[z_min, z_max]`). A path through
+    /// (an observed occupied voxel in `[z_low, z_max]`). A path through
     /// unexplored space may cross every other cell; the EXPLORATION reach
     /// (nbv-views' `ExplorationReach`) and the planner's check for TARGET
     /// views left label the cells connected through them

@@ -6,7 +6,9 @@
 //! These override the provided methods of [`nbv_core::VolumeMap`] and
 //! follow the rules of [`nbv_core::derived`]: a voxel belongs to a 2D cell
 //! (or a cell of M'3D) when its centre lies in the cell, and counts when
-//! its centre's z lies in `[z_min, z_max]`. Only voxels of the grid are
+//! its centre's z lies in `[z_min, z_max]`, or when it is occupied and its
+//! centre lies in the low-obstacle layer `[z_low, z_min)`
+//! ([`GroundMapParams::counts`]). Only voxels of the grid are
 //! considered; voxels whose centre lies in one of [`RobotRegions::free`]
 //! (the robot's body now) count as empty, and unknown voxels in one of
 //! [`RobotRegions::blind`] (what the body has swept) count as empty, by the
@@ -131,8 +133,10 @@ impl TsdfVolume {
                         lo..hi
                     };
                     // Regions only turn voxels empty: a block that can set
-                    // no new bit is skipped whether a region meets it or not.
-                    if s == 0 || (s | flags) == flags {
+                    // no new bit (no new bit of `enough`, when given) is
+                    // skipped whether a region meets it or not.
+                    if s == 0 || (s | flags) == flags || (enough != 0 && s & enough & !flags == 0)
+                    {
                         continue;
                     }
                     let (sx, sy, sz) = (sub(xr, bi), sub(yr, bj), sub(zr, bk));
@@ -213,6 +217,21 @@ impl TsdfVolume {
         (pick(&regions.free), pick(&regions.blind))
     }
 
+    /// The voxel ranges along z of the band `[z_min, z_max]` and of the
+    /// low-obstacle layer `[z_low, z_min)` (empty when the layer is off).
+    fn band_and_low(&self, p: &GroundMapParams) -> (Range<usize>, Range<usize>) {
+        let band = self.closed_range(2, p.z_min, p.z_max);
+        let low = if p.z_low < p.z_min {
+            let r = self.closed_range(2, p.z_low, p.z_min);
+            // A centre at exactly z_min belongs to the band.
+            let end = if band.is_empty() { r.end } else { r.end.min(band.start) };
+            r.start..end.max(r.start)
+        } else {
+            0..0
+        };
+        (band, low)
+    }
+
     pub(crate) fn ground_maps_impl(
         &self,
         p: &GroundMapParams,
@@ -221,12 +240,13 @@ impl TsdfVolume {
         check_inputs(p, regions)?;
         let (w, h) = plane_dims(&self.grid_bounds(), p.cell)?;
         let o = Point2::new(self.origin.x, self.origin.y);
-        let zr = self.closed_range(2, p.z_min, p.z_max);
+        let (zr, low) = self.band_and_low(p);
         let xr = self.cell_ranges(0, o.x, p.cell, w);
         let yrs = self.cell_ranges(1, o.y, p.cell, h);
         let mut flags = vec![0u8; w * h];
+        let zall = if low.is_empty() { zr.clone() } else { low.start..zr.end.max(low.end) };
         flags.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
-            let (free, blind) = self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &zr);
+            let (free, blind) = self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &zall);
             for (i, f) in row.iter_mut().enumerate() {
                 *f = self.scan(
                     &xr[i],
@@ -236,6 +256,10 @@ impl TsdfVolume {
                     &blind,
                     HAS_UNKNOWN | HAS_OCCUPIED,
                 );
+                if *f & HAS_OCCUPIED == 0 && !low.is_empty() {
+                    *f |= self.scan(&xr[i], &yrs[j], &low, &free, &blind, HAS_OCCUPIED)
+                        & HAS_OCCUPIED;
+                }
             }
         });
         let m2d = Grid2D {
@@ -262,23 +286,39 @@ impl TsdfVolume {
     ) -> Result<VoxelGrid, MapError> {
         check_inputs(p, regions)?;
         let [w, h, nz] = collision_dims(&self.grid_bounds(), p)?;
-        let origin = Point3::new(self.origin.x, self.origin.y, p.z_min);
+        let origin = Point3::new(self.origin.x, self.origin.y, p.z_bottom());
         let mut grid = VoxelGrid::new(origin, p.cell, [w, h, nz])
             .map_err(|e| MapError::invalid_parameter_from("ground map parameters", e))?;
         let xr = self.cell_ranges(0, origin.x, p.cell, w);
         let yrs = self.cell_ranges(1, origin.y, p.cell, h);
         let zrs = self.cell_ranges(2, origin.z, p.cell, nz);
-        let zall = self.closed_range(2, p.z_min, p.z_max);
+        let (band, low) = self.band_and_low(p);
+        let clip = |zc: &Range<usize>, r: &Range<usize>| {
+            let (a, b) = (zc.start.max(r.start), zc.end.min(r.end));
+            a..b.max(a)
+        };
         grid.data
             .par_chunks_mut(w)
             .enumerate()
             .for_each(|(row, out)| {
                 let (j, k) = (row % h, row / h);
-                let zc = &zrs[k];
-                let zr = zc.start.max(zall.start)..zc.end.min(zall.end);
-                let (free, blind) = self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &zr);
+                let zr = clip(&zrs[k], &band);
+                let zl = clip(&zrs[k], &low);
+                let zboth = if zl.is_empty() {
+                    zr.clone()
+                } else if zr.is_empty() {
+                    zl.clone()
+                } else {
+                    zl.start..zr.end
+                };
+                let (free, blind) =
+                    self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &zboth);
                 for (i, c) in out.iter_mut().enumerate() {
-                    *c = self.scan(&xr[i], &yrs[j], &zr, &free, &blind, 0) != 0;
+                    *c = self.scan(&xr[i], &yrs[j], &zr, &free, &blind, 0) != 0
+                        || (!zl.is_empty()
+                            && self.scan(&xr[i], &yrs[j], &zl, &free, &blind, HAS_OCCUPIED)
+                                & HAS_OCCUPIED
+                                != 0);
                 }
             });
         Ok(grid)

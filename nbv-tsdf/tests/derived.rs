@@ -170,6 +170,7 @@ proptest! {
         seed in any::<u64>(),
         cell in prop::sample::select(vec![0.02, 0.03, 0.05, 0.07]),
         z in (-0.1f64..0.5, 0.05f64..0.6),
+        low in -0.1f64..0.4,
         dilation in 0usize..3,
         free in 0usize..3,
         blind in 0usize..5,
@@ -178,7 +179,8 @@ proptest! {
         let mut rng = StdRng::seed_from_u64(seed);
         let map = random_map(&mut rng);
         let b = map.bounds();
-        let p = GroundMapParams { cell, z_min: z.0, z_max: z.0 + z.1, dilation };
+        // The low-obstacle layer from `z.0 - low` (off when low <= 0).
+        let p = GroundMapParams { cell, z_min: z.0, z_max: z.0 + z.1, dilation, z_low: z.0 - low };
         let regions = RobotRegions {
             free: (0..free).map(|_| random_region(&mut rng, &b)).collect(),
             blind: (0..blind).map(|_| random_region(&mut rng, &b)).collect(),

@@ -31,6 +31,12 @@ fn fused() -> TsdfVolume {
             c: Point3::new(1.0, 0.3, 0.5),
             r: 0.15,
         },
+        // A step 10 cm high, under Table I's z_min: only the low-obstacle
+        // layer sees it.
+        Shape::Box {
+            min: Point3::new(1.15, -0.1, 0.0),
+            max: Point3::new(1.3, 0.1, 0.1),
+        },
     ];
     let k = intr(160, 120);
     for (eye, at) in [
@@ -134,6 +140,17 @@ fn voxels(map: &TsdfVolume, p: &RobotRegions) -> Vec<(Point3<f64>, VoxelState)> 
     out
 }
 
+/// The rule of the derived maps, written out here: an unknown or occupied
+/// voxel with its centre in `[z_min, z_max]`, or an occupied one in the
+/// low-obstacle layer `[z_low, z_min)`.
+fn counts(p: &GroundMapParams, c: &Point3<f64>, s: VoxelState) -> bool {
+    match s {
+        VoxelState::Empty => false,
+        VoxelState::Unknown => c.z >= p.z_min && c.z <= p.z_max,
+        VoxelState::Occupied => c.z >= p.z_low.min(p.z_min) && c.z <= p.z_max,
+    }
+}
+
 #[test]
 fn ground_maps_match_their_definition() {
     let map = fused();
@@ -143,7 +160,7 @@ fn ground_maps_match_their_definition() {
     let mut unk = vec![false; w * h];
     let mut occ = vec![false; w * h];
     for (c, s) in voxels(&map, &r) {
-        if c.z < p.z_min || c.z > p.z_max {
+        if !counts(&p, &c, s) {
             continue;
         }
         let (i, j) = g.m2d.cell_of(c.x, c.y).unwrap();
@@ -177,6 +194,16 @@ fn ground_maps_match_their_definition() {
         .filter(|&c| g0.m2d.data[c] && !g.m2d.data[c])
         .count();
     assert!(freed > 0, "the blind regions freed no cell");
+    // The low step is blocked and known (M2D, not MU); the paper's maps
+    // (layer off) do not see it.
+    let (si, sj) = g.m2d.cell_of(1.22, 0.0).unwrap();
+    assert!(*g.m2d.get(si, sj).unwrap() && !*g.mu.get(si, sj).unwrap());
+    let paper = GroundMapParams {
+        z_low: p.z_min,
+        ..p.clone()
+    };
+    let gp = map.ground_maps(&paper, &r).unwrap();
+    assert!(!*gp.m2d.get(si, sj).unwrap(), "the step is under z_min");
 }
 
 #[test]
@@ -186,7 +213,7 @@ fn collision_grid_matches_its_definition() {
     let cg = map.collision_grid(&p, &r).unwrap();
     let mut want = vec![false; cg.data.len()];
     for (c, s) in voxels(&map, &r) {
-        if c.z < p.z_min || c.z > p.z_max || s == VoxelState::Empty {
+        if !counts(&p, &c, s) {
             continue;
         }
         let ijk = cg.cell_of(&c).unwrap();
@@ -194,7 +221,7 @@ fn collision_grid_matches_its_definition() {
     }
     assert_eq!(cg.data, want);
     assert!(cg.count() > 0 && cg.count() < cg.data.len());
-    assert!((cg.origin.z - p.z_min).abs() < 1e-12);
+    assert!((cg.origin.z - p.z_low).abs() < 1e-12);
 }
 
 #[test]

@@ -80,6 +80,7 @@ fn ground_maps_and_collision_grid_follow_the_rules() {
         z_min: 0.05,
         z_max: 0.2,
         dilation: 0,
+        z_low: 0.05, // no low-obstacle layer here; see the next test
     };
     // z centres 0.025, 0.075, ... : voxels k = 1..=3 count.
     let m = map([6, 4, 6], |[i, j, k]| match (i, j, k) {
@@ -147,6 +148,76 @@ fn ground_maps_and_collision_grid_follow_the_rules() {
     assert_eq!(set(&g.m2d), vec![(4, 2)]);
     assert!(set(&g.mu).is_empty());
     assert_eq!(m.collision_grid(&p, &r).unwrap().count(), 1);
+}
+
+/// The low-obstacle layer `[z_low, z_min)` by hand: an occupied voxel in it
+/// sets M2D and M'3D (not MU), an unknown one sets nothing, a voxel under
+/// `z_low` nothing; M'3D starts at `z_low`; `z_low >= z_min` is the paper's
+/// maps.
+#[test]
+fn the_low_layer_sees_observed_obstacles_only() {
+    let p = GroundMapParams {
+        cell: 0.05,
+        z_min: 0.15,
+        z_max: 0.3,
+        dilation: 0,
+        z_low: 0.05,
+    };
+    // z centres 0.025, 0.075, 0.125, 0.175, ...: k = 1, 2 in the layer,
+    // k = 3..=5 in the band.
+    let m = map([5, 2, 7], |[i, j, k]| match (i, j, k) {
+        (0, 0, 1) => VoxelState::Occupied, // a 10 cm step
+        (1, 0, 2) => VoxelState::Unknown,  // unseen, in the layer
+        (2, 0, 0) => VoxelState::Occupied, // under z_low (the floor)
+        (3, 0, 2) | (3, 0, 4) => VoxelState::Occupied,
+        (4, 0, 2) => VoxelState::Occupied, // with an unknown voxel above
+        (4, 0, 3) => VoxelState::Unknown,
+        _ => VoxelState::Empty,
+    });
+    let none = RobotRegions::none();
+    let g = m.ground_maps(&p, &none).unwrap();
+    let row = |grid: &Grid2D<bool>| (0..5).map(|i| grid.data[i]).collect::<Vec<_>>();
+    assert_eq!(row(&g.m2d), vec![true, false, false, true, true]);
+    assert_eq!(row(&g.mu), vec![false; 5], "an observed obstacle is known");
+    let c = m.collision_grid(&p, &none).unwrap();
+    assert!((c.origin.z - 0.05).abs() < 1e-12);
+    assert_eq!(c.dims, [5, 2, 5]);
+    let mut occ = Vec::new();
+    for k in 0..5 {
+        for i in 0..5 {
+            if c.occupied(i, 0, k) {
+                occ.push((i, k));
+            }
+        }
+    }
+    // Cell k holds voxel centres in [0.05 + 0.05 k, 0.1 + 0.05 k).
+    assert_eq!(occ, vec![(0, 0), (3, 1), (4, 1), (4, 2), (3, 3)]);
+    // Off: the paper's maps see only the band.
+    let paper = GroundMapParams {
+        z_low: 0.15,
+        ..p.clone()
+    };
+    let g = m.ground_maps(&paper, &none).unwrap();
+    assert_eq!(row(&g.m2d), vec![false, false, false, true, true]);
+    assert_eq!(row(&g.mu), vec![false, false, false, false, true]);
+    assert!((m.collision_grid(&paper, &none).unwrap().origin.z - 0.15).abs() < 1e-12);
+    // The body frees a step it stands on.
+    let body = RobotRegions {
+        free: vec![FreeRegion::Box(Aabb {
+            min: Point3::new(-0.3, 0.2, 0.0),
+            max: Point3::new(-0.25, 0.25, 0.3),
+        })],
+        blind: Vec::new(),
+    };
+    assert!(!m.ground_maps(&p, &body).unwrap().m2d.data[0]);
+    let nan = GroundMapParams {
+        z_low: f64::NAN,
+        ..p.clone()
+    };
+    assert!(matches!(
+        m.ground_maps(&nan, &none),
+        Err(MapError::InvalidParameter { .. })
+    ));
 }
 
 #[test]

@@ -19,7 +19,7 @@
 //! 2. A view stays *open* when its feet lie in a cell of M2D connected
 //!    (4-neighbours) to the robot's cell through cells not known to be
 //!    blocked (free or unknown; a cell is blocked when it holds an
-//!    observed occupied voxel in `[z_min, z_max]`). Feet behind closed,
+//!    observed occupied voxel in `[z_low, z_max]`). Feet behind closed,
 //!    observed walls (inside a sealed pen) can be reached by no path that
 //!    exploring could find.
 //! 3. The open views are scored with the planner's own [`GainEvaluator`]

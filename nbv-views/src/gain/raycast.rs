@@ -34,7 +34,7 @@ use nbv_core::{
 /// - **EXPLORATION counts only unknown space that can matter**
 ///   ([`ExplorationReach`]): an unknown voxel counts when its ground cell
 ///   is connected to the robot's cell through cells that are not known to
-///   be blocked (M2D cells that hold no occupied voxel in `[z_min, z_max]`).
+///   be blocked (M2D cells that hold no occupied voxel in `[z_low, z_max]`).
 ///   Unknown space behind closed, observed walls can open no path to the
 ///   POI and is not worth a walk; a ray that stops there scores 0. The map
 ///   bounds limit the rest: a ray that leaves the map stops with
@@ -310,7 +310,7 @@ impl TargetCover {
 
 /// Where unknown space can matter to EXPLORATION: the cells of M2D
 /// connected (4-neighbours) to the robot's cell through cells that hold no
-/// occupied voxel in `[z_min, z_max]` (free cells of M2D and cells of MU).
+/// occupied voxel in `[z_low, z_max]` (free cells of M2D and cells of MU).
 /// Unknown space in any other cell lies behind observed obstacles that
 /// close it off from the robot: seeing it can open no path.
 #[derive(Debug, Clone)]
