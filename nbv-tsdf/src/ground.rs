@@ -135,8 +135,7 @@ impl TsdfVolume {
                     // Regions only turn voxels empty: a block that can set
                     // no new bit (no new bit of `enough`, when given) is
                     // skipped whether a region meets it or not.
-                    if s == 0 || (s | flags) == flags || (enough != 0 && s & enough & !flags == 0)
-                    {
+                    if s == 0 || (s | flags) == flags || (enough != 0 && s & enough & !flags == 0) {
                         continue;
                     }
                     let (sx, sy, sz) = (sub(xr, bi), sub(yr, bj), sub(zr, bk));
@@ -224,7 +223,11 @@ impl TsdfVolume {
         let low = if p.z_low < p.z_min {
             let r = self.closed_range(2, p.z_low, p.z_min);
             // A centre at exactly z_min belongs to the band.
-            let end = if band.is_empty() { r.end } else { r.end.min(band.start) };
+            let end = if band.is_empty() {
+                r.end
+            } else {
+                r.end.min(band.start)
+            };
             r.start..end.max(r.start)
         } else {
             0..0
@@ -244,7 +247,11 @@ impl TsdfVolume {
         let xr = self.cell_ranges(0, o.x, p.cell, w);
         let yrs = self.cell_ranges(1, o.y, p.cell, h);
         let mut flags = vec![0u8; w * h];
-        let zall = if low.is_empty() { zr.clone() } else { low.start..zr.end.max(low.end) };
+        let zall = if low.is_empty() {
+            zr.clone()
+        } else {
+            low.start..zr.end.max(low.end)
+        };
         flags.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
             let (free, blind) = self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &zall);
             for (i, f) in row.iter_mut().enumerate() {

@@ -203,7 +203,10 @@ fn ground_maps_match_their_definition() {
         ..p.clone()
     };
     let gp = map.ground_maps(&paper, &r).unwrap();
-    assert!(!*gp.m2d.get(si, sj).unwrap(), "the step is under z_min");
+    assert!(
+        !(*gp.m2d.get(si, sj).unwrap() && !*gp.mu.get(si, sj).unwrap()),
+        "the step is under z_min: the paper's maps cannot know it is there"
+    );
 }
 
 #[test]
@@ -376,10 +379,27 @@ fn hand_built_cells() {
             tsdf: -100,
             weight: 1,
         },
-    ); // below z_min
+    ); // below z_min, in the low-obstacle layer
     set(&mut map, [0.87, 0.37, 0.9], Voxel::default()); // above z_max
-    let mut p = GroundMapParams::default();
     let mut r = RobotRegions::none();
+    // With the low-obstacle layer (the default) the voxel at 0.1 m counts,
+    // blocked and known; M'3D starts at z_low.
+    let p = GroundMapParams::default();
+    let g = map.ground_maps(&p, &r).unwrap();
+    assert_eq!(g.m2d.count(), 3);
+    assert!(*g.m2d.get(3, 3).unwrap() && !*g.mu.get(3, 3).unwrap());
+    let cg = map.collision_grid(&p, &r).unwrap();
+    assert!((cg.origin.z - 0.04).abs() < 1e-12);
+    assert_eq!(cg.count(), 3);
+    assert!(
+        cg.occupied(3, 3, 1),
+        "centre 0.105 m: cell floor(0.065 / 0.05)"
+    );
+    // The paper's maps (layer off) from here on.
+    let mut p = GroundMapParams {
+        z_low: 0.15,
+        ..GroundMapParams::default()
+    };
     let g = map.ground_maps(&p, &r).unwrap();
     assert_eq!((g.m2d.width, g.m2d.height), (20, 10));
     assert_eq!(g.m2d.count(), 2);
