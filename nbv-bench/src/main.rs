@@ -110,11 +110,12 @@ fn run(a: Args) -> Result<(), BenchError> {
         bar.inc(1);
         if quiet {
             eprintln!(
-                "{} {}: {} ({} NBVs, coverage {:.3}, {:.1} s wall){}",
+                "{} {}: {} ({} iterations, {} NBVs, coverage {:.3}, {:.1} s wall){}",
                 r.scene,
                 r.method.name(),
                 r.termination,
                 r.iterations.len(),
+                r.iterations.iter().filter(|i| i.executed).count(),
                 r.final_coverage,
                 r.wall_s,
                 r.error

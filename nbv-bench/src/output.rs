@@ -30,8 +30,8 @@ pub fn summary_markdown(res: &SuiteResults) -> String {
         res.gain_size.1,
         res.max_iterations
     );
-    s.push_str("| method | runs (failed) | coverage AUC | final coverage | observable unknown (final) | NBVs | Alg. 1 termination | contacts | repeated fruitless | path (m) | robot time (s) | mesh RMS (mm) |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| method | runs (failed) | coverage AUC | final coverage | observable unknown (final) | iterations | NBVs | Alg. 1 termination | contacts | repeated fruitless | path (m) | robot time (s) | mesh RMS (mm) |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for m in methods {
         let all: Vec<&RunRecord> = res.runs.iter().filter(|r| r.method == m).collect();
         let ok: Vec<&RunRecord> = all.iter().copied().filter(|r| r.error.is_none()).collect();
@@ -41,7 +41,9 @@ pub fn summary_markdown(res: &SuiteResults) -> String {
         let auc = f(&|r| r.coverage_auc);
         let fin = f(&|r| r.final_coverage);
         let unk = f(&|r| r.observable_unknown.last().copied().unwrap_or(0) as f64);
-        let nbv = f(&|r| r.iterations.len() as f64);
+        let its = f(&|r| r.iterations.len() as f64);
+        // NBVs: the iterations whose view was executed and observed.
+        let nbv = f(&|r| r.iterations.iter().filter(|i| i.executed).count() as f64);
         let path = f(&|r| r.path_length_m);
         let rt = f(&|r| r.robot_s);
         let rms = f(&|r| 1000.0 * r.mesh_rms_m);
@@ -49,11 +51,11 @@ pub fn summary_markdown(res: &SuiteResults) -> String {
         let contacts: usize = ok.iter().map(|r| r.contacts).sum();
         let rep: usize = ok.iter().map(|r| r.repeated_fruitless).sum();
         s.push_str(&format!(
-            "| {} | {} ({}) | {:.3} ± {:.3} | {:.3} ± {:.3} | {:.0} ± {:.0} | {:.1} ± {:.1} | {}/{} | {} | {} | {:.2} ± {:.2} | {:.0} ± {:.0} | {:.1} ± {:.1} |\n",
+            "| {} | {} ({}) | {:.3} ± {:.3} | {:.3} ± {:.3} | {:.0} ± {:.0} | {:.1} ± {:.1} | {:.1} ± {:.1} | {}/{} | {} | {} | {:.2} ± {:.2} | {:.0} ± {:.0} | {:.1} ± {:.1} |\n",
             m.name(),
             all.len(),
             all.len() - ok.len(),
-            auc.0, auc.1, fin.0, fin.1, unk.0, unk.1, nbv.0, nbv.1,
+            auc.0, auc.1, fin.0, fin.1, unk.0, unk.1, its.0, its.1, nbv.0, nbv.1,
             term,
             ok.len(),
             contacts,

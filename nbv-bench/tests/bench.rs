@@ -141,7 +141,7 @@ fn assert_runs_sane(res: &SuiteResults) {
 fn report_aucs(res: &SuiteResults) -> (f64, f64, f64) {
     for r in &res.runs {
         eprintln!(
-            "{} {}: AUC {:.3}, final {:.3}, {} NBVs, {}",
+            "{} {}: AUC {:.3}, final {:.3}, {} iterations, {}",
             r.scene,
             r.method.name(),
             r.coverage_auc,
@@ -349,7 +349,7 @@ fn issue16_figures_on_40_generated_scenes() {
     };
     let res = run_suite(&suite, &dir.join("scenes"), &opts, &|r| {
         eprintln!(
-            "{} {}: {} ({} NBVs, coverage {:.3})",
+            "{} {}: {} ({} iterations, coverage {:.3})",
             r.scene,
             r.method.name(),
             r.termination,
