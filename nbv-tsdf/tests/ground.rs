@@ -204,7 +204,7 @@ fn ground_maps_match_their_definition() {
     };
     let gp = map.ground_maps(&paper, &r).unwrap();
     assert!(
-        !(*gp.m2d.get(si, sj).unwrap() && !*gp.mu.get(si, sj).unwrap()),
+        !*gp.m2d.get(si, sj).unwrap() || *gp.mu.get(si, sj).unwrap(),
         "the step is under z_min: the paper's maps cannot know it is there"
     );
 }
