@@ -27,7 +27,8 @@
 //! layer is this crate's addition to the paper, see
 //! [`GroundMapParams::z_low`]). The 2D maps cover the bounds' xy extent
 //! from `bounds.min`, M'3D also `[z_bottom, z_max]` from
-//! [`GroundMapParams::z_bottom`], with cells of [`GroundMapParams::cell`]. Voxels that the
+//! [`GroundMapParams::collision_floor`], with cells of
+//! [`GroundMapParams::cell`]. Voxels that the
 //! robot's regions free ([`RobotRegions::counts_as_empty`]) count as empty.
 //! Then a 2D cell is set in M2D when a counted voxel above it is unknown or
 //! occupied, and in MU when one is unknown and none is occupied; a cell of
@@ -129,12 +130,14 @@ pub fn plane_dims(bounds: &Aabb, cell: f64) -> Result<(usize, usize), MapError> 
     Ok((w as usize, h as usize))
 }
 
-/// Cells along x, y and z of M'3D over `bounds` and `[z_bottom, z_max]`
-/// ([`GroundMapParams::z_bottom`]); more than [`MAX_MAP_CELLS`] is a
-/// [`MapError::Memory`].
+/// Cells along x, y and z of M'3D over `bounds` and from
+/// [`GroundMapParams::collision_floor`] to `z_max`; more than
+/// [`MAX_MAP_CELLS`] is a [`MapError::Memory`].
 pub fn collision_dims(bounds: &Aabb, p: &GroundMapParams) -> Result<[usize; 3], MapError> {
     let (w, h) = plane_dims(bounds, p.cell)?;
-    let nz = ((p.z_max - p.z_bottom()) / p.cell - 1e-9).ceil().max(1.0) as usize;
+    let nz = ((p.z_max - p.collision_floor()) / p.cell - 1e-9)
+        .ceil()
+        .max(1.0) as usize;
     if w.saturating_mul(h).saturating_mul(nz) > MAX_MAP_CELLS {
         return Err(MapError::Memory(format!(
             "a collision grid of {w} x {h} x {nz} cells is too large"
@@ -224,8 +227,12 @@ pub fn collision_grid<M: VolumeMap + ?Sized>(
     check_inputs(p, regions)?;
     let b = map.bounds();
     let dims = collision_dims(&b, p)?;
-    let mut g = VoxelGrid::new(Point3::new(b.min.x, b.min.y, p.z_bottom()), p.cell, dims)
-        .map_err(|e| MapError::invalid_parameter_from("ground map parameters", e))?;
+    let mut g = VoxelGrid::new(
+        Point3::new(b.min.x, b.min.y, p.collision_floor()),
+        p.cell,
+        dims,
+    )
+    .map_err(|e| MapError::invalid_parameter_from("ground map parameters", e))?;
     for_each_counted(map, p, regions, |c, _| {
         if let Some([i, j, k]) = g.cell_of(&c) {
             g.set(i, j, k, true);

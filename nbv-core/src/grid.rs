@@ -232,10 +232,21 @@ impl GroundMapParams {
     }
 
     /// The lowest voxel height any derived map reads, metres: `z_low` when
-    /// the low-obstacle layer is on (`z_low < z_min`), else `z_min`. M'3D
-    /// starts here.
+    /// the low-obstacle layer is on (`z_low < z_min`), else `z_min`.
     pub fn z_bottom(&self) -> f64 {
         self.z_low.min(self.z_min)
+    }
+
+    /// Height of M'3D's lowest cell face, metres: `z_min` lowered by the
+    /// whole cells that reach down to [`GroundMapParams::z_bottom`], so
+    /// that the cells from `z_min` up are those of the paper's grid
+    /// whether the low-obstacle layer is on or off (`z_min` itself when
+    /// it is off).
+    pub fn collision_floor(&self) -> f64 {
+        let n = ((self.z_min - self.z_bottom()) / self.cell - 1e-9)
+            .ceil()
+            .max(0.0);
+        self.z_min - n * self.cell
     }
 
     /// Whether a voxel whose centre lies at height `z` (metres) in state

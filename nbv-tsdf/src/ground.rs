@@ -293,7 +293,7 @@ impl TsdfVolume {
     ) -> Result<VoxelGrid, MapError> {
         check_inputs(p, regions)?;
         let [w, h, nz] = collision_dims(&self.grid_bounds(), p)?;
-        let origin = Point3::new(self.origin.x, self.origin.y, p.z_bottom());
+        let origin = Point3::new(self.origin.x, self.origin.y, p.collision_floor());
         let mut grid = VoxelGrid::new(origin, p.cell, [w, h, nz])
             .map_err(|e| MapError::invalid_parameter_from("ground map parameters", e))?;
         let xr = self.cell_ranges(0, origin.x, p.cell, w);

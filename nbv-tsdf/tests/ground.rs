@@ -219,12 +219,19 @@ fn collision_grid_matches_its_definition() {
         if !counts(&p, &c, s) {
             continue;
         }
-        let ijk = cg.cell_of(&c).unwrap();
-        want[cg.index(ijk[0], ijk[1], ijk[2])] = true;
+        // A voxel centred on the grid's top face (z = z_max exactly) lies
+        // in no cell (cells are half-open).
+        if let Some(ijk) = cg.cell_of(&c) {
+            want[cg.index(ijk[0], ijk[1], ijk[2])] = true;
+        } else {
+            assert!((c.z - p.z_max).abs() < 1e-9, "voxel {c} outside M'3D");
+        }
     }
     assert_eq!(cg.data, want);
     assert!(cg.count() > 0 && cg.count() < cg.data.len());
-    assert!((cg.origin.z - p.z_low).abs() < 1e-12);
+    // Three cells below z_min reach down to z_low = 0.04: the band keeps
+    // the cells of the paper's grid.
+    assert!(cg.origin.z.abs() < 1e-12);
 }
 
 #[test]
@@ -383,17 +390,21 @@ fn hand_built_cells() {
     set(&mut map, [0.87, 0.37, 0.9], Voxel::default()); // above z_max
     let mut r = RobotRegions::none();
     // With the low-obstacle layer (the default) the voxel at 0.1 m counts,
-    // blocked and known; M'3D starts at z_low.
+    // blocked and known; M'3D gets three cells below z_min (down to 0.0).
     let p = GroundMapParams::default();
     let g = map.ground_maps(&p, &r).unwrap();
     assert_eq!(g.m2d.count(), 3);
     assert!(*g.m2d.get(3, 3).unwrap() && !*g.mu.get(3, 3).unwrap());
     let cg = map.collision_grid(&p, &r).unwrap();
-    assert!((cg.origin.z - 0.04).abs() < 1e-12);
+    assert!(cg.origin.z.abs() < 1e-12);
     assert_eq!(cg.count(), 3);
     assert!(
-        cg.occupied(3, 3, 1),
-        "centre 0.105 m: cell floor(0.065 / 0.05)"
+        cg.occupied(3, 3, 2),
+        "centre 0.105 m: cell floor(0.105 / 0.05)"
+    );
+    assert!(
+        cg.occupied(5, 2, 10) && cg.occupied(12, 6, 8),
+        "the band's cells, three up"
     );
     // The paper's maps (layer off) from here on.
     let mut p = GroundMapParams {

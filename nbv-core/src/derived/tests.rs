@@ -182,6 +182,13 @@ fn the_low_layer_sees_observed_obstacles_only() {
     let c = m.collision_grid(&p, &none).unwrap();
     assert!((c.origin.z - 0.05).abs() < 1e-12);
     assert_eq!(c.dims, [5, 2, 5]);
+    // M'3D keeps the band's cells: a layer from 0.04 adds three whole cells
+    // below z_min, not a grid shifted to start at 0.04.
+    let q = GroundMapParams {
+        z_low: 0.04,
+        ..p.clone()
+    };
+    assert!(q.collision_floor().abs() < 1e-12);
     let mut occ = Vec::new();
     for k in 0..5 {
         for i in 0..5 {
