@@ -144,6 +144,41 @@ fn target_views_behind_observed_walls_do_not_count_unknown_ones_do() {
     assert_eq!(report.iterations[1].outcome, IterationOutcome::Observed);
 }
 
+/// A view whose feet lie within `r_e` of an observed obstacle can never
+/// pass FilterPoses (M2D^e keeps that cell blocked): it is not open; one
+/// farther away is.
+#[test]
+fn target_views_beside_an_observed_obstacle_are_not_open() {
+    // View 60's feet are in cell (16, 10); the obstacle in cell (18, 10).
+    let ground = || {
+        let (mut m2d, mu) = (grid(false), grid(false));
+        m2d.data[10 * 20 + 18] = true;
+        (m2d, mu)
+    };
+    let run = |dilation: usize| {
+        let gen = FakeGen::new(vec![batch([50]), batch([60]), batch(10..13)]);
+        let eval = FakeEval::new(&[(50, 100.0), (60, 9000.0), (11, 9000.0)]);
+        let exec = FakeExec::new(&[(11, Reach::Feasible)]);
+        let mut cfg = with_check(2);
+        cfg.ground.dilation = dilation;
+        let mut p = planner_on(ground(), gen, eval, exec, cfg);
+        let report = p.run(&mut ()).unwrap();
+        (
+            report.iterations[1].target_views_left.unwrap(),
+            report.termination,
+        )
+    };
+    // r_e = 2 (Table I) reaches the feet cell.
+    let (left, end) = run(2);
+    assert_eq!((left.generated, left.open, left.evaluated), (1, 0, 0));
+    assert_eq!(end, Termination::NoTargetViewLeft);
+    // r_e = 1 does not.
+    let (left, end) = run(1);
+    assert_eq!((left.generated, left.open), (1, 1));
+    assert!(left.found);
+    assert_eq!(end, Termination::MaxIterations);
+}
+
 #[test]
 fn a_robot_outside_the_ground_maps_has_no_target_view_left() {
     let gen = FakeGen::new(vec![batch([50]), batch([50]), batch(10..13)]);

@@ -16,12 +16,17 @@
 //! 1. GenPOIViewPoses gives the TARGET views (no FilterPoses: a view whose
 //!    feet stand on unknown ground may become usable once that ground is
 //!    seen, which is what exploring does).
-//! 2. A view stays *open* when its feet lie in a cell of M2D connected
-//!    (4-neighbours) to the robot's cell through cells not known to be
-//!    blocked (free or unknown; a cell is blocked when it holds an
-//!    observed occupied voxel in `[z_low, z_max]`). Feet behind closed,
-//!    observed walls (inside a sealed pen) can be reached by no path that
-//!    exploring could find.
+//! 2. A view stays *open* when its feet lie in a cell connected
+//!    (4-neighbours) to the robot's cell through cells that are not within
+//!    `r_e` ([`GroundMapParams::dilation`](crate::GroundMapParams)) of a
+//!    cell known to be blocked (one that holds an observed occupied voxel
+//!    in `[z_low, z_max]`), the feet cell included. Those cells stay
+//!    blocked in M2D^e whatever exploring reveals, so FilterPoses, which
+//!    keeps only feet on free cells of M2D^e connected through free cells
+//!    of M2D^e, could never keep such a view; every other cell (free, or
+//!    unknown and so perhaps free) may yet pass. Feet behind closed,
+//!    observed walls (inside a sealed pen) or beside an observed obstacle
+//!    are not open.
 //! 3. The open views are scored with the planner's own [`GainEvaluator`]
 //!    ([`GainEvaluator::prospective_target`]: the TARGET rule, without what
 //!    only the unknown space near the camera hides), in decreasing order of
@@ -55,10 +60,15 @@ use std::time::Instant;
 const FIRST_BATCH: usize = 32;
 
 /// Keeps the views whose feet the robot at `feet` could still reach on
-/// `ground` (item 2 of the module docs); none when the robot's own cell is
-/// blocked or outside the maps.
-pub(crate) fn retain_open(ground: &GroundMaps, feet: FeetPose, views: &mut Vec<Candidate>) {
-    let conn = Connectivity::new(&ground.known_blocked());
+/// `ground` with M2D dilated by `dilation` cells (item 2 of the module
+/// docs); none when the robot's own cell is blocked or outside the maps.
+pub(crate) fn retain_open(
+    ground: &GroundMaps,
+    feet: FeetPose,
+    dilation: usize,
+    views: &mut Vec<Candidate>,
+) {
+    let conn = Connectivity::new(&ground.known_blocked().dilated(dilation));
     match conn.label_at(feet.x, feet.y) {
         Some(here) => views.retain(|c| conn.label_at(c.feet.x, c.feet.y) == Some(here)),
         None => views.clear(),
@@ -84,7 +94,12 @@ where
         self.generator.generate(&ctx, Behavior::Target, &mut views);
         super::steps::check_candidates(&views)?;
         let generated = views.len();
-        retain_open(ctx.ground, ctx.feet, &mut views);
+        retain_open(
+            ctx.ground,
+            ctx.feet,
+            self.config.ground.dilation,
+            &mut views,
+        );
         let open = views.len();
         let mut bounds = Vec::new();
         self.evaluator
