@@ -193,8 +193,8 @@ pub struct GroundMapParams {
     ///
     /// Table I's `z_min` of 0.15 m keeps the floor out of the maps, and with
     /// it every obstacle lower than 15 cm: the footstep planner and the
-    /// walking check would walk the NAO's feet and shins (soles 0 to 0.05 m,
-    /// knees at about 0.2 m) into a 10 cm step or a stand. So an occupied
+    /// walking check would walk the NAO's feet and shins (ankles 0.045 m above
+    /// the soles, knees about 0.15 m) into a 10 cm step or a stand. So an occupied
     /// voxel whose centre lies in `[z_low, z_min)` also sets its cell of M2D
     /// (and so M2D^e) and of M'3D; it is not unknown, so it does not set MU.
     /// Unknown voxels in that layer do not count (as in the paper): the
