@@ -21,7 +21,8 @@
 //!    `r_e` ([`GroundMapParams::dilation`](crate::GroundMapParams)) of a
 //!    cell known to be blocked (one that holds an observed occupied voxel
 //!    in `[z_low, z_max]`), the feet cell included. Those cells stay
-//!    blocked in M2D^e whatever exploring reveals, so FilterPoses, which
+//!    blocked in M2D^e while the obstacle stays in the map, however much
+//!    unknown space exploring turns free, so FilterPoses, which
 //!    keeps only feet on free cells of M2D^e connected through free cells
 //!    of M2D^e, could never keep such a view; every other cell (free, or
 //!    unknown and so perhaps free) may yet pass. Feet behind closed,
