@@ -247,11 +247,7 @@ impl TsdfVolume {
         let xr = self.cell_ranges(0, o.x, p.cell, w);
         let yrs = self.cell_ranges(1, o.y, p.cell, h);
         let mut flags = vec![0u8; w * h];
-        let zall = if low.is_empty() {
-            zr.clone()
-        } else {
-            low.start..zr.end.max(low.end)
-        };
+        let zall = hull(&low, &zr);
         flags.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
             let (free, blind) = self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &zall);
             for (i, f) in row.iter_mut().enumerate() {
@@ -311,15 +307,8 @@ impl TsdfVolume {
                 let (j, k) = (row % h, row / h);
                 let zr = clip(&zrs[k], &band);
                 let zl = clip(&zrs[k], &low);
-                let zboth = if zl.is_empty() {
-                    zr.clone()
-                } else if zr.is_empty() {
-                    zl.clone()
-                } else {
-                    zl.start..zr.end
-                };
                 let (free, blind) =
-                    self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &zboth);
+                    self.regions_meeting(regions, &(0..self.dims[0]), &yrs[j], &hull(&zl, &zr));
                 for (i, c) in out.iter_mut().enumerate() {
                     *c = self.scan(&xr[i], &yrs[j], &zr, &free, &blind, 0) != 0
                         || (!zl.is_empty()
@@ -356,5 +345,16 @@ impl TsdfVolume {
                 n
             })
             .sum()
+    }
+}
+
+/// The smallest range holding both ranges (either may be empty): the voxels
+/// along z that a scan of the low-obstacle layer and the band together
+/// reads, for picking the regions that may meet them.
+fn hull(a: &Range<usize>, b: &Range<usize>) -> Range<usize> {
+    match (a.is_empty(), b.is_empty()) {
+        (true, _) => b.clone(),
+        (_, true) => a.clone(),
+        _ => a.start.min(b.start)..a.end.max(b.end),
     }
 }

@@ -152,8 +152,8 @@ fn ground_maps_and_collision_grid_follow_the_rules() {
 
 /// The low-obstacle layer `[z_low, z_min)` by hand: an occupied voxel in it
 /// sets M2D and M'3D (not MU), an unknown one sets nothing, a voxel under
-/// `z_low` nothing; M'3D starts at `z_low`; `z_low >= z_min` is the paper's
-/// maps.
+/// `z_low` nothing; M'3D gains whole cells below `z_min` down to `z_low`;
+/// `z_low >= z_min` is the paper's maps.
 #[test]
 fn the_low_layer_sees_observed_obstacles_only() {
     let p = GroundMapParams {
